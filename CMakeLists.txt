@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(stencilref VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(STENCILREF_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+# Every dependency is a Debian 12 package (scripts/install-deps.sh); nothing is downloaded.
+find_package(glm CONFIG REQUIRED)
+find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(OpenImageIO CONFIG REQUIRED)
+# Debian 12's OpenImageIO config names /usr/include/opencv4 (from its OpenCV plugin) although
+# libopenimageio-dev does not depend on OpenCV; keep only the include folders that exist.
+get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+set(_oiio_existing "")
+foreach(_dir IN LISTS _oiio_includes)
+    if(EXISTS "${_dir}")
+        list(APPEND _oiio_existing "${_dir}")
+    endif()
+endforeach()
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
+find_package(embree 3 CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+# One INTERFACE target carries the warning flags; every target of ours links it.
+add_library(stencilref_warnings INTERFACE)
+target_compile_options(stencilref_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                     -Wconversion -Wno-sign-conversion)
+add_library(stencilref::warnings ALIAS stencilref_warnings)
+
+# Headers are included from the project root: #include "scenes/scenes.h".
+set(STENCILREF_VERSION_STRING "${PROJECT_VERSION}")
+
+add_subdirectory(core)
+add_subdirectory(scenes)
+add_subdirectory(raytrace)
+add_subdirectory(raster)
+add_subdirectory(compare)
+add_subdirectory(cli)
+add_subdirectory(examples)
+
+if(STENCILREF_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()

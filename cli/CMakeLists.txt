@@ -1,0 +1,9 @@
+# The stencilref executable: a thin layer of CLI11 subcommands over the libraries.
+add_executable(stencilref
+    main.cpp
+    info.cpp
+    util.cpp
+)
+target_link_libraries(stencilref PRIVATE
+    stencilref::scenes stencilref::core CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+    stencilref::warnings)

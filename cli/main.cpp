@@ -1,0 +1,59 @@
+// stencilref: the command-line layer over the libraries. Every subcommand lives in its own file
+// (cli/<name>.cpp) and is registered here; errors print once, exit codes follow diff(1).
+
+#include <cstdio>
+#include <vector>
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.h"
+#include "core/aov.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+    using namespace stencilref;
+    CLI::App app{
+        "stencilref: proves, pixel by pixel, whether a stencil-buffer rasterizer draws\n"
+        "planar mirrors and planar shadows correctly, against an Embree ray tracer.\n"
+        "Exit codes: 0 success (warnings included), 1 a comparison failed or a scene was\n"
+        "not as expected, 2 trouble (bad input, usage, a runtime failure).",
+        "stencilref"};
+    app.set_version_flag("--version", std::string("stencilref ") + toolVersion());
+    app.require_subcommand(1);
+    app.fallthrough(false);
+
+    std::vector<cli::Command> commands;
+    commands.push_back(cli::addInfoCommand(app));
+    CLI::App* bench =
+        app.add_subcommand("bench", "Benchmarks that print figures measured in one process");
+    bench->require_subcommand(1);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        // Usage errors: one line, exit 2 (CLI11 would exit 105 and friends).
+        std::fprintf(stderr, "stencilref: error: %s\n", e.what());
+        std::fprintf(stderr, "run 'stencilref --help' for usage\n");
+        return 2;
+    }
+
+    try {
+        for (const cli::Command& command : commands)
+            if (command.app->parsed()) return command.run();
+    } catch (const Error& e) {
+        std::fprintf(stderr, "stencilref: error: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "stencilref: error: %s\n", e.what());
+        return 2;
+    }
+    std::fprintf(stderr, "stencilref: error: no subcommand ran\n");
+    return 2;
+}

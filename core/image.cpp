@@ -1,0 +1,355 @@
+#include "core/image.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+#include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <unistd.h>
+
+#include "core/error.h"
+
+namespace stencilref {
+
+// ---------------------------------------------------------------------------------------------
+// Image
+
+Image::Image(int width, int height) : m_width(width), m_height(height) {
+    STENCILREF_CHECK_LE(0, width);
+    STENCILREF_CHECK_LE(0, height);
+    for (const char* name : kColourChannels) {
+        m_names.emplace_back(name);
+        m_planes.emplace_back(pixelCount(), 0.0f);
+    }
+    std::fill(m_planes[3].begin(), m_planes[3].end(), 1.0f);  // opaque
+}
+
+std::optional<std::size_t> Image::findChannel(const std::string& name) const {
+    const auto it = std::find(m_names.begin(), m_names.end(), name);
+    if (it == m_names.end())
+        return std::nullopt;
+    return std::size_t(it - m_names.begin());
+}
+
+std::size_t Image::addChannel(const std::string& name, float fill) {
+    if (const auto existing = findChannel(name))
+        return *existing;
+    STENCILREF_CHECK(!name.empty());
+    m_names.push_back(name);
+    m_planes.emplace_back(pixelCount(), fill);
+    return m_names.size() - 1;
+}
+
+std::span<float> Image::channel(std::size_t index) {
+    STENCILREF_CHECK_LT(index, m_planes.size());
+    return m_planes[index];
+}
+
+std::span<const float> Image::channel(std::size_t index) const {
+    STENCILREF_CHECK_LT(index, m_planes.size());
+    return m_planes[index];
+}
+
+namespace {
+
+[[noreturn]] void throwNoChannel(const std::string& name, const std::vector<std::string>& names) {
+    throw Error(
+        {}, fmt::format("the image has no channel '{}' (it has {})", name, fmt::join(names, ", ")));
+}
+
+}  // namespace
+
+std::span<float> Image::channel(const std::string& name) {
+    const auto index = findChannel(name);
+    if (!index)
+        throwNoChannel(name, m_names);
+    return m_planes[*index];
+}
+
+std::span<const float> Image::channel(const std::string& name) const {
+    const auto index = findChannel(name);
+    if (!index)
+        throwNoChannel(name, m_names);
+    return m_planes[*index];
+}
+
+// ---------------------------------------------------------------------------------------------
+// sRGB
+
+float linearToSrgb(float linear) {
+    // IEC 61966-2-1. Outside [0, 1] the linear segment continues below 0 and the power segment
+    // above 1, so differences in over-bright colour stay visible; encoders clamp first.
+    if (linear <= 0.0031308f)
+        return 12.92f * linear;
+    return 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
+}
+
+float srgbToLinear(float srgb) {
+    if (srgb <= 0.04045f)
+        return srgb / 12.92f;
+    return std::pow((srgb + 0.055f) / 1.055f, 2.4f);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files
+
+namespace {
+
+constexpr std::string_view kMetadataPrefix = "stencilref:";
+/// Rows converted per call to OpenImageIO, so the interleaved copy of a 16384² image with many
+/// AOVs never costs as much memory as the image itself.
+constexpr std::size_t kStripBytes = std::size_t(64) << 20;
+
+enum class Format { Exr, Png };
+
+std::string lowerExtension(const std::filesystem::path& path) {
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+Format formatFor(const std::filesystem::path& path) {
+    const std::string ext = lowerExtension(path);
+    if (ext == ".exr")
+        return Format::Exr;
+    if (ext == ".png")
+        return Format::Png;
+    if (ext.empty())
+        throw Error(path.string(),
+                    "no file extension to tell the image format by (supported: "
+                    ".exr, .png)");
+    throw Error(path.string(),
+                fmt::format("unsupported image format '{}' (supported: .exr, .png)", ext));
+}
+
+/// ".name.tmp-<pid>-<n>.ext" beside `path`: hidden, unique within and across processes, and
+/// ending in the real extension because OpenImageIO picks the writer by it.
+std::filesystem::path temporaryPathFor(const std::filesystem::path& path) {
+    // The one piece of process-wide state: a counter, so two threads writing the same name
+    // never share a temporary file.
+    static std::atomic<unsigned long> counter{0};
+    const unsigned long n = counter.fetch_add(1, std::memory_order_relaxed);
+    const std::string name =
+        fmt::format(".{}.tmp-{}-{}{}", path.stem().string(), static_cast<long>(::getpid()), n,
+                    path.extension().string());
+    return path.parent_path() / name;
+}
+
+/// Removes the temporary file unless the write was committed (renamed into place).
+class TemporaryFile {
+public:
+    explicit TemporaryFile(std::filesystem::path path) : m_path(std::move(path)) {}
+    TemporaryFile(const TemporaryFile&) = delete;
+    TemporaryFile& operator=(const TemporaryFile&) = delete;
+    ~TemporaryFile() {
+        if (!m_committed) {
+            std::error_code ignored;
+            std::filesystem::remove(m_path, ignored);
+        }
+    }
+    const std::filesystem::path& path() const { return m_path; }
+    void commit() { m_committed = true; }
+
+private:
+    std::filesystem::path m_path;
+    bool m_committed = false;
+};
+
+std::size_t rowsPerStrip(const Image& image, std::size_t bytesPerPixel) {
+    const std::size_t rowBytes =
+        std::max<std::size_t>(1, std::size_t(image.width()) * bytesPerPixel);
+    return std::clamp<std::size_t>(kStripBytes / rowBytes, 1, std::size_t(image.height()));
+}
+
+/// OpenImageIO's text for the last failure of `io` (or the global one), never empty.
+template <typename IO>
+std::string oiioError(IO* io) {
+    std::string text = io ? io->geterror() : std::string();
+    if (text.empty())
+        text = OIIO::geterror();
+    return text.empty() ? std::string("unknown OpenImageIO error") : text;
+}
+
+/// Writes every channel as 32-bit float, zip-compressed (lossless and deterministic), with the
+/// metadata as string attributes "stencilref:<key>". `name` is the file OpenImageIO opens (the
+/// temporary one); errors name `file`, the one the caller asked for.
+void writeExr(const Image& image, OIIO::ImageOutput& out, const std::string& name,
+              const std::string& file) {
+    const std::vector<std::string>& names = image.channelNames();
+    const std::size_t channels = names.size();
+    OIIO::ImageSpec spec(image.width(), image.height(), int(channels), OIIO::TypeDesc::FLOAT);
+    spec.channelnames = names;
+    spec.alpha_channel = 3;
+    spec.z_channel = -1;
+    spec.attribute("compression", "zip");
+    // OpenImageIO stamps the EXR with the current time (capDate) unless DateTime is given; an
+    // empty one keeps the same image writing the same bytes.
+    spec.attribute("DateTime", "");
+    for (const auto& [key, value] : image.metadata()) {
+        // OpenImageIO drops empty string attributes when it reads a file, so an empty value
+        // is not written either: what is in the file is exactly what reads back.
+        if (!value.empty())
+            spec.attribute(std::string(kMetadataPrefix) + key, value);
+    }
+    if (!out.open(name, spec))
+        throw Error(file, "cannot write EXR: " + oiioError(&out));
+
+    const std::size_t width = std::size_t(image.width());
+    const std::size_t strip = rowsPerStrip(image, channels * sizeof(float));
+    std::vector<float> interleaved(strip * width * channels);
+    for (std::size_t y0 = 0; y0 < std::size_t(image.height()); y0 += strip) {
+        const std::size_t y1 = std::min(y0 + strip, std::size_t(image.height()));
+        for (std::size_t c = 0; c < channels; ++c) {
+            const std::span<const float> plane = image.channel(c);
+            for (std::size_t i = y0 * width, j = c; i < y1 * width; ++i, j += channels)
+                interleaved[j] = plane[i];
+        }
+        if (!out.write_scanlines(int(y0), int(y1), 0, OIIO::TypeDesc::FLOAT, interleaved.data()))
+            throw Error(file, "cannot write EXR: " + oiioError(&out));
+    }
+}
+
+/// Writes R, G, B as sRGB 8-bit: clamped to [0, 1] (NaN as 0), encoded, rounded to nearest.
+void writePng(const Image& image, OIIO::ImageOutput& out, const std::string& name,
+              const std::string& file) {
+    OIIO::ImageSpec spec(image.width(), image.height(), 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    if (!out.open(name, spec))
+        throw Error(file, "cannot write PNG: " + oiioError(&out));
+
+    const std::size_t width = std::size_t(image.width());
+    const std::size_t strip = rowsPerStrip(image, 3);
+    std::vector<unsigned char> bytes(strip * width * 3);
+    for (std::size_t y0 = 0; y0 < std::size_t(image.height()); y0 += strip) {
+        const std::size_t y1 = std::min(y0 + strip, std::size_t(image.height()));
+        for (std::size_t c = 0; c < 3; ++c) {
+            const std::span<const float> plane = image.channel(c);
+            for (std::size_t i = y0 * width, j = c; i < y1 * width; ++i, j += 3) {
+                const float v = std::isnan(plane[i]) ? 0.0f : std::clamp(plane[i], 0.0f, 1.0f);
+                bytes[j] = static_cast<unsigned char>(std::lround(linearToSrgb(v) * 255.0f));
+            }
+        }
+        if (!out.write_scanlines(int(y0), int(y1), 0, OIIO::TypeDesc::UINT8, bytes.data()))
+            throw Error(file, "cannot write PNG: " + oiioError(&out));
+    }
+}
+
+}  // namespace
+
+void writeImage(const Image& image, const std::filesystem::path& path) {
+    const std::string file = path.string();
+    const Format format = formatFor(path);
+    if (image.width() <= 0 || image.height() <= 0)
+        throw Error(
+            file, fmt::format("cannot write an empty {}×{} image", image.width(), image.height()));
+
+    TemporaryFile temporary(temporaryPathFor(path));
+    {
+        // Closed (end of scope) before the rename: the file is complete only after close().
+        std::unique_ptr<OIIO::ImageOutput> out =
+            OIIO::ImageOutput::create(temporary.path().string());
+        if (!out)
+            throw Error(file,
+                        "cannot create an image writer: " + oiioError<OIIO::ImageOutput>(nullptr));
+        if (format == Format::Exr)
+            writeExr(image, *out, temporary.path().string(), file);
+        else
+            writePng(image, *out, temporary.path().string(), file);
+        if (!out->close())
+            throw Error(file, "cannot finish writing: " + oiioError(out.get()));
+    }
+    std::error_code ec;
+    std::filesystem::rename(temporary.path(), path, ec);
+    if (ec)
+        throw Error(file, fmt::format("cannot rename {} into place: {}", temporary.path().string(),
+                                      ec.message()));
+    temporary.commit();
+}
+
+Image readImage(const std::filesystem::path& path) {
+    const std::string file = path.string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw Error(file, std::filesystem::exists(path, ec)
+                              ? "cannot read image: not a regular file"
+                              : "cannot read image: no such file");
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
+    if (!in)
+        throw Error(file, "cannot read image: " + oiioError<OIIO::ImageInput>(nullptr));
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.depth > 1 || spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+        throw Error(file,
+                    fmt::format("cannot read image: unsupported size {}×{}×{} with {} channels",
+                                spec.width, spec.height, spec.depth, spec.nchannels));
+
+    // Where each channel of the file goes: R, G, B, A keep slots 0..3; a grey file ("Y")
+    // fills R, G and B; every other channel follows in byte-wise name order, which is the order
+    // OpenEXR stores channels in and so does not depend on how OpenImageIO sorts them.
+    const std::size_t fileChannels = std::size_t(spec.nchannels);
+    std::vector<std::string> names(fileChannels);
+    for (std::size_t c = 0; c < fileChannels; ++c)
+        names[c] = spec.channel_name(int(c));
+    const bool hasRgb = std::find(names.begin(), names.end(), "R") != names.end();
+    std::vector<std::string> extras;
+    for (const std::string& name : names) {
+        const bool colour = name == "R" || name == "G" || name == "B" || name == "A";
+        if (!colour && !(name == "Y" && !hasRgb))
+            extras.push_back(name);
+    }
+    std::sort(extras.begin(), extras.end());
+    if (std::adjacent_find(extras.begin(), extras.end()) != extras.end())
+        throw Error(file, "cannot read image: two channels have the same name");
+
+    Image image(spec.width, spec.height);
+    for (const std::string& name : extras)
+        image.addChannel(name);
+    std::vector<std::vector<std::size_t>> targets(fileChannels);
+    for (std::size_t c = 0; c < fileChannels; ++c) {
+        if (names[c] == "Y" && !hasRgb)
+            targets[c] = {0, 1, 2};
+        else
+            targets[c] = {*image.findChannel(names[c])};
+    }
+
+    // 8- and 16-bit files (PNG textures) hold sRGB colour; float files (EXR) hold linear values.
+    const bool decodeSrgb =
+        !spec.format.is_floating_point() && in->format_name() != std::string("openexr");
+
+    const std::size_t width = std::size_t(spec.width);
+    const std::size_t strip = rowsPerStrip(image, fileChannels * sizeof(float));
+    std::vector<float> interleaved(strip * width * fileChannels);
+    for (std::size_t y0 = 0; y0 < std::size_t(spec.height); y0 += strip) {
+        const std::size_t y1 = std::min(y0 + strip, std::size_t(spec.height));
+        if (!in->read_scanlines(0, 0, spec.y + int(y0), spec.y + int(y1), 0, 0, spec.nchannels,
+                                OIIO::TypeDesc::FLOAT, interleaved.data()))
+            throw Error(file, "cannot read image: " + oiioError(in.get()));
+        for (std::size_t c = 0; c < fileChannels; ++c) {
+            for (const std::size_t target : targets[c]) {
+                const std::span<float> plane = image.channel(target);
+                const bool srgb = decodeSrgb && target < 3;
+                for (std::size_t i = y0 * width, j = c; i < y1 * width; ++i, j += fileChannels)
+                    plane[i] = srgb ? srgbToLinear(interleaved[j]) : interleaved[j];
+            }
+        }
+    }
+
+    for (const OIIO::ParamValue& attribute : spec.extra_attribs) {
+        const std::string name = attribute.name().string();
+        if (name.size() > kMetadataPrefix.size() && name.starts_with(kMetadataPrefix) &&
+            attribute.type() == OIIO::TypeString)
+            image.metadata()[name.substr(kMetadataPrefix.size())] = attribute.get_string();
+    }
+    in->close();
+    return image;
+}
+
+}  // namespace stencilref

@@ -1,0 +1,81 @@
+#pragma once
+/// The float image shared by every module: R, G, B, A plus named extra channels (the AOVs of
+/// docs/aov.md) and string metadata. Pixel (x, y) has row 0 at the top of the image, as in every
+/// image file stencilref writes. Colour is linear RGB; PNG output is encoded to sRGB 8-bit.
+
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace stencilref {
+
+/// A planar float image. Channel 0..3 are always R, G, B, A; more channels follow by name.
+class Image {
+public:
+    /// The names of the four colour channels, in order.
+    static constexpr const char* kColourChannels[4] = {"R", "G", "B", "A"};
+
+    Image() = default;
+    /// A width × height image with R, G, B = 0 and A = 1.
+    Image(int width, int height);
+
+    int width() const { return m_width; }
+    int height() const { return m_height; }
+    std::size_t pixelCount() const { return std::size_t(m_width) * std::size_t(m_height); }
+
+    /// Channel names in storage order: R, G, B, A, then the extra channels as added.
+    const std::vector<std::string>& channelNames() const { return m_names; }
+    /// The index of channel `name`, or nullopt.
+    std::optional<std::size_t> findChannel(const std::string& name) const;
+    bool hasChannel(const std::string& name) const { return findChannel(name).has_value(); }
+    /// Adds channel `name` filled with `fill` (or returns the existing one) and gives its index.
+    std::size_t addChannel(const std::string& name, float fill = 0.0f);
+
+    /// The plane of channel `index`: pixelCount() floats, row 0 at the top.
+    std::span<float> channel(std::size_t index);
+    std::span<const float> channel(std::size_t index) const;
+    /// The plane of channel `name`; throws stencilref::Error when it does not exist.
+    std::span<float> channel(const std::string& name);
+    std::span<const float> channel(const std::string& name) const;
+
+    /// The value of channel `c` at pixel (x, y), row 0 at the top.
+    float& at(std::size_t c, int x, int y) { return m_planes[c][index(x, y)]; }
+    float at(std::size_t c, int x, int y) const { return m_planes[c][index(x, y)]; }
+
+    /// String metadata, written to EXR headers (as `stencilref:<key>`) and read back. A key with
+    /// an empty value is not stored (OpenImageIO would drop it on reading anyway).
+    std::map<std::string, std::string>& metadata() { return m_metadata; }
+    const std::map<std::string, std::string>& metadata() const { return m_metadata; }
+
+private:
+    std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(m_width) + x; }
+
+    int m_width = 0;
+    int m_height = 0;
+    std::vector<std::string> m_names;
+    std::vector<std::vector<float>> m_planes;
+    std::map<std::string, std::string> m_metadata;
+};
+
+/// Writes `image` to `path`, choosing the format from the extension: `.exr` keeps every channel
+/// as 32-bit float and the metadata; `.png` keeps R, G, B encoded to sRGB 8-bit. The file is
+/// written under a temporary name beside `path` and renamed into place, so a failure never
+/// leaves a half-written file. Throws stencilref::Error.
+void writeImage(const Image& image, const std::filesystem::path& path);
+
+/// Reads an EXR (every channel, as float, and the `stencilref:` metadata) or a PNG/other 8-bit
+/// file (decoded from sRGB to linear). Channels come back as R, G, B, A (A = 1 when the file has
+/// none; a grey file's Y fills R, G and B), then the others sorted byte-wise by name, the order
+/// OpenEXR stores them in, whatever order they were written in. Throws stencilref::Error.
+Image readImage(const std::filesystem::path& path);
+
+/// sRGB transfer function (IEC 61966-2-1), component-wise on [0, 1].
+float linearToSrgb(float linear);
+/// Inverse of linearToSrgb.
+float srgbToLinear(float srgb);
+
+}  // namespace stencilref

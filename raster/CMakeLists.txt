@@ -1,0 +1,1 @@
+# raster: the OSMesa stencil rasterizer (to come).

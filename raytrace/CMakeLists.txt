@@ -1,0 +1,1 @@
+# raytrace: the Embree ground-truth renderer (to come).

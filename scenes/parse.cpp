@@ -1,0 +1,525 @@
+// The scene format (scenes/README.md): JSON → validated Scene. Every error names the file and the
+// JSON pointer of the offending value, says what was expected and shows what was given.
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "scenes/meshes.h"
+#include "scenes/scenes.h"
+
+namespace stencilref::scenes {
+namespace {
+
+using nlohmann::json;
+
+// Bounds on "absurd" values: far beyond any sensible scene, well inside float range.
+constexpr double kMaxCoordinate = 1e6;
+constexpr double kMaxColour = 1e4;
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diagonal = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+            diagonal = up;
+        }
+    }
+    return row[b.size()];
+}
+
+std::string listOf(const std::vector<std::string>& names) {
+    std::string out;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        if (i) out += i + 1 == names.size() ? " or " : ", ";
+        out += '"' + names[i] + '"';
+    }
+    return out;
+}
+
+/// A short rendering of a JSON value for messages.
+std::string shown(const json& value) {
+    std::string s = value.dump();
+    if (s.size() > 60) s = s.substr(0, 57) + "...";
+    return s;
+}
+
+std::string escapePointerToken(const std::string& key) {
+    std::string escaped;
+    for (char c : key) escaped += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
+    return escaped;
+}
+
+/// Reads values out of the document, carrying the file name for errors.
+class Reader {
+public:
+    explicit Reader(std::string file) : m_file(std::move(file)) {}
+
+    [[noreturn]] void fail(const std::string& pointer, const std::string& message) const {
+        throw Error(m_file, pointer.empty() ? "/" : pointer, message);
+    }
+
+    /// Checks that `value` is an object whose keys are all in `allowed` ("did you mean").
+    void object(const json& value, const std::string& pointer,
+                const std::vector<std::string>& allowed, const std::string& what) const {
+        if (!value.is_object())
+            fail(pointer, fmt::format("expected {} (a JSON object), got {}", what, shown(value)));
+        for (const auto& [key, unused] : value.items()) {
+            if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+            std::string best;
+            std::size_t bestDistance = 3;  // suggest only close matches
+            for (const std::string& candidate : allowed) {
+                const std::size_t d = editDistance(key, candidate);
+                if (d < bestDistance) bestDistance = d, best = candidate;
+            }
+            std::string message = fmt::format("unknown key \"{}\" in {}", key, what);
+            message += best.empty() ? fmt::format(" (valid keys: {})", listOf(allowed))
+                                    : fmt::format(" (did you mean \"{}\"?)", best);
+            fail(pointer + "/" + escapePointerToken(key), message);
+        }
+    }
+
+    double number(const json& value, const std::string& pointer, double lo, double hi,
+                  const std::string& expected) const {
+        if (!value.is_number())
+            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value)));
+        const double x = value.get<double>();
+        if (!std::isfinite(x) || x < lo || x > hi)
+            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value)));
+        return x;
+    }
+
+    int integer(const json& value, const std::string& pointer, int lo, int hi) const {
+        const std::string expected = fmt::format("an integer in {}..{}", lo, hi);
+        if (!value.is_number_integer()) {
+            // 4.0 is an integer written as a float: accept it, reject 4.5.
+            if (!value.is_number_float() || value.get<double>() != std::floor(value.get<double>()))
+                fail(pointer, fmt::format("expected {}, got {}", expected, shown(value)));
+        }
+        const double x = value.get<double>();
+        if (!(x >= lo && x <= hi))
+            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value)));
+        return int(x);
+    }
+
+    bool boolean(const json& value, const std::string& pointer) const {
+        if (!value.is_boolean())
+            fail(pointer, fmt::format("expected true or false, got {}", shown(value)));
+        return value.get<bool>();
+    }
+
+    std::string string(const json& value, const std::string& pointer) const {
+        if (!value.is_string() || value.get<std::string>().empty())
+            fail(pointer, fmt::format("expected a non-empty string, got {}", shown(value)));
+        return value.get<std::string>();
+    }
+
+    /// An array of exactly n numbers in [lo, hi], described as `expected` in errors.
+    std::vector<double> numbers(const json& value, const std::string& pointer, std::size_t n,
+                                double lo, double hi, const std::string& expected,
+                                bool nonZero = false) const {
+        const std::string full = fmt::format("expected {} {}", n, expected);
+        if (!value.is_array() || value.size() != n)
+            fail(pointer, fmt::format("{}, got {}", full, shown(value)));
+        std::vector<double> out;
+        for (const json& e : value) {
+            if (!e.is_number()) fail(pointer, fmt::format("{}, got {}", full, shown(value)));
+            const double x = e.get<double>();
+            if (!std::isfinite(x) || x < lo || x > hi || (nonZero && x == 0.0))
+                fail(pointer, fmt::format("{}, got {}", full, shown(value)));
+            out.push_back(x);
+        }
+        return out;
+    }
+
+    glm::vec3 vec3(const json& value, const std::string& pointer, double lo, double hi,
+                   const std::string& expected, bool nonZero = false) const {
+        const auto v = numbers(value, pointer, 3, lo, hi, expected, nonZero);
+        return {float(v[0]), float(v[1]), float(v[2])};
+    }
+
+    glm::vec3 point(const json& value, const std::string& pointer) const {
+        return vec3(value, pointer, -kMaxCoordinate, kMaxCoordinate,
+                    fmt::format("numbers of magnitude at most {:g}", kMaxCoordinate));
+    }
+
+    glm::vec3 colour(const json& value, const std::string& pointer) const {
+        return vec3(value, pointer, 0.0, kMaxColour,
+                    fmt::format("non-negative numbers at most {:g} (linear RGB)", kMaxColour));
+    }
+
+    std::string enumeration(const json& value, const std::string& pointer,
+                            const std::vector<std::string>& valid, const std::string& what) const {
+        if (!value.is_string())
+            fail(pointer,
+                 fmt::format("expected a {} ({}), got {}", what, listOf(valid), shown(value)));
+        const std::string s = value.get<std::string>();
+        if (std::find(valid.begin(), valid.end(), s) == valid.end())
+            fail(pointer, fmt::format("unknown {} \"{}\" (valid: {})", what, s, listOf(valid)));
+        return s;
+    }
+
+    const std::string& file() const { return m_file; }
+
+private:
+    std::string m_file;
+};
+
+/// pointer + "/" + key, with key escaped as RFC 6901 requires ("~" → "~0", "/" → "~1").
+std::string at(const std::string& pointer, const std::string& key) {
+    return pointer + "/" + escapePointerToken(key);
+}
+std::string at(const std::string& pointer, std::size_t index) {
+    return pointer + "/" + std::to_string(index);
+}
+
+Camera readCamera(const Reader& r, const json& j) {
+    const std::string p = "/camera";
+    r.object(j, p, {"eye", "target", "up", "fov_y_deg", "near", "far", "width", "height"},
+             "the camera");
+    if (!j.contains("eye")) r.fail(p, "the camera needs an \"eye\" position");
+    if (!j.contains("target")) r.fail(p, "the camera needs a \"target\" position");
+    Camera c;
+    c.eye = r.point(j["eye"], at(p, "eye"));
+    c.target = r.point(j["target"], at(p, "target"));
+    if (j.contains("up")) c.up = r.point(j["up"], at(p, "up"));
+    if (j.contains("fov_y_deg"))
+        c.fovYDeg = float(r.number(j["fov_y_deg"], at(p, "fov_y_deg"), 1e-6, 180.0 - 1e-6,
+                                   "a number of degrees in (0, 180)"));
+    if (j.contains("near"))
+        c.nearClip =
+            float(r.number(j["near"], at(p, "near"), 1e-9, kMaxCoordinate, "a positive number"));
+    if (j.contains("far"))
+        c.farClip = float(r.number(j["far"], at(p, "far"), 1e-9, 1e9, "a positive number"));
+    if (j.contains("width")) c.width = r.integer(j["width"], at(p, "width"), 1, 16384);
+    if (j.contains("height")) c.height = r.integer(j["height"], at(p, "height"), 1, 16384);
+    if (!(c.farClip > c.nearClip))
+        r.fail(at(p, "far"), fmt::format("expected a number greater than near ({}), got {}",
+                                         c.nearClip, c.farClip));
+    return c;
+}
+
+Light readLight(const Reader& r, const json& j, const std::string& p) {
+    if (!j.is_object())
+        r.fail(p, fmt::format("expected a light (a JSON object), got {}", shown(j)));
+    if (!j.contains("type")) r.fail(p, "a light needs a \"type\" (\"point\" or \"directional\")");
+    Light l;
+    const std::string type =
+        r.enumeration(j["type"], at(p, "type"), {"point", "directional"}, "light type");
+    if (type == "point") {
+        r.object(j, p, {"type", "position", "color"}, "a point light");
+        if (!j.contains("position")) r.fail(p, "a point light needs a \"position\"");
+        l.type = LightType::Point;
+        l.position = r.point(j["position"], at(p, "position"));
+    } else {
+        r.object(j, p, {"type", "direction", "color"}, "a directional light");
+        if (!j.contains("direction"))
+            r.fail(p, "a directional light needs a \"direction\" (the way its light travels)");
+        l.type = LightType::Directional;
+        const glm::vec3 d = r.point(j["direction"], at(p, "direction"));
+        if (!(glm::length(d) > 1e-6f))
+            r.fail(at(p, "direction"),
+                   fmt::format("expected a non-zero vector, got {}", shown(j["direction"])));
+        l.direction = glm::normalize(d);
+    }
+    if (j.contains("color")) l.color = r.colour(j["color"], at(p, "color"));
+    return l;
+}
+
+/// Loads textures once per path, so materials sharing one file share its texels.
+class TextureCache {
+public:
+    std::shared_ptr<const Texture> get(const std::filesystem::path& path, const Reader& r,
+                                       const std::string& pointer) {
+        const std::string key = path.lexically_normal().string();
+        if (auto it = m_textures.find(key); it != m_textures.end()) return it->second;
+        std::shared_ptr<const Texture> texture;
+        try {
+            texture = std::make_shared<const Texture>(loadTexture(path));
+        } catch (const Error& e) {
+            r.fail(pointer, fmt::format("{}: {}", e.file(), e.message()));
+        }
+        m_textures.emplace(key, texture);
+        return texture;
+    }
+
+private:
+    std::map<std::string, std::shared_ptr<const Texture>> m_textures;
+};
+
+Material readMaterial(const Reader& r, const json& j, const std::string& name, const std::string& p,
+                      const std::filesystem::path& base, TextureCache& cache) {
+    r.object(j, p, {"albedo", "texture", "filter", "wrap"}, "a material");
+    Material m;
+    m.name = name;
+    if (j.contains("texture")) {
+        const std::string file = r.string(j["texture"], at(p, "texture"));
+        m.texture = cache.get(base / file, r, at(p, "texture"));
+        m.albedo = glm::vec3(1.0f);  // textured: the texture is the colour unless tinted
+    }
+    if (j.contains("albedo")) m.albedo = r.colour(j["albedo"], at(p, "albedo"));
+    if (j.contains("filter"))
+        m.filter = r.enumeration(j["filter"], at(p, "filter"), {"nearest", "bilinear"}, "filter") ==
+                           "nearest"
+                       ? Filter::Nearest
+                       : Filter::Bilinear;
+    if (j.contains("wrap"))
+        m.wrap =
+            r.enumeration(j["wrap"], at(p, "wrap"), {"repeat", "clamp"}, "wrap mode") == "repeat"
+                ? Wrap::Repeat
+                : Wrap::Clamp;
+    return m;
+}
+
+Mesh readMesh(const Reader& r, const json& j, const std::string& p,
+              const std::filesystem::path& base) {
+    if (!j.is_object()) r.fail(p, fmt::format("expected a mesh (a JSON object), got {}", shown(j)));
+    if (!j.contains("type"))
+        r.fail(p,
+               "a mesh needs a \"type\" (\"box\", \"quad\", \"grid\", \"sphere\", \"teapot\" or "
+               "\"obj\")");
+    const std::string type = r.enumeration(
+        j["type"], at(p, "type"), {"box", "quad", "grid", "sphere", "teapot", "obj"}, "mesh type");
+    const std::string sizeText = fmt::format("positive numbers at most {:g}", kMaxCoordinate);
+    auto size2 = [&](const json& v, const std::string& q) {
+        const auto s = r.numbers(v, q, 2, 0.0, kMaxCoordinate, sizeText, true);
+        return glm::vec2(float(s[0]), float(s[1]));
+    };
+    if (type == "box") {
+        r.object(j, p, {"type", "size"}, "a box mesh");
+        glm::vec3 size(1.0f);
+        if (j.contains("size"))
+            size = r.vec3(j["size"], at(p, "size"), 0.0, kMaxCoordinate, sizeText, true);
+        return makeBox(size);
+    }
+    if (type == "quad") {
+        r.object(j, p, {"type", "size"}, "a quad mesh");
+        return makeQuad(j.contains("size") ? size2(j["size"], at(p, "size")) : glm::vec2(1.0f));
+    }
+    if (type == "grid") {
+        r.object(j, p, {"type", "size", "divisions"}, "a grid mesh");
+        glm::ivec2 divisions(1);
+        if (j.contains("divisions")) {
+            const json& d = j["divisions"];
+            const std::string q = at(p, "divisions");
+            if (!d.is_array() || d.size() != 2)
+                r.fail(q, fmt::format("expected 2 integers in 1..4096, got {}", shown(d)));
+            divisions = {r.integer(d[0], q + "/0", 1, 4096), r.integer(d[1], q + "/1", 1, 4096)};
+        }
+        return makeGrid(j.contains("size") ? size2(j["size"], at(p, "size")) : glm::vec2(1.0f),
+                        divisions);
+    }
+    if (type == "sphere") {
+        r.object(j, p, {"type", "radius", "segments"}, "a sphere mesh");
+        float radius = 1.0f;
+        int segments = 32;
+        if (j.contains("radius"))
+            radius = float(r.number(j["radius"], at(p, "radius"), 1e-9, kMaxCoordinate, sizeText));
+        if (j.contains("segments")) segments = r.integer(j["segments"], at(p, "segments"), 3, 4096);
+        return makeSphere(radius, segments);
+    }
+    if (type == "teapot") {
+        r.object(j, p, {"type", "subdivisions"}, "a teapot mesh");
+        int subdivisions = 8;
+        if (j.contains("subdivisions"))
+            subdivisions = r.integer(j["subdivisions"], at(p, "subdivisions"), 1, 256);
+        return makeTeapot(subdivisions);
+    }
+    r.object(j, p, {"type", "path"}, "an obj mesh");
+    if (!j.contains("path")) r.fail(p, "an obj mesh needs a \"path\" (relative to the scene file)");
+    return loadObj(base / r.string(j["path"], at(p, "path")), r.file(), at(p, "path"));
+}
+
+Transform readTransform(const Reader& r, const json& j, const std::string& p) {
+    r.object(j, p, {"scale", "rotate_deg", "translate"}, "a transform");
+    Transform t;
+    if (j.contains("scale")) {
+        t.scale =
+            r.vec3(j["scale"], at(p, "scale"), -kMaxCoordinate, kMaxCoordinate,
+                   fmt::format("non-zero numbers of magnitude at most {:g}", kMaxCoordinate), true);
+        for (int i = 0; i < 3; ++i)
+            if (std::abs(t.scale[i]) < 1e-6f)
+                r.fail(at(p, "scale"),
+                       fmt::format("expected 3 numbers of magnitude at least 1e-6, got {}",
+                                   shown(j["scale"])));
+    }
+    if (j.contains("rotate_deg"))
+        t.rotateDeg = r.vec3(j["rotate_deg"], at(p, "rotate_deg"), -1e5, 1e5,
+                             "angles in degrees of magnitude at most 1e5");
+    if (j.contains("translate")) t.translate = r.point(j["translate"], at(p, "translate"));
+    return t;
+}
+
+Object readObject(const Reader& r, const json& j, std::size_t index,
+                  const std::filesystem::path& base, const std::map<std::string, int>& materials) {
+    const std::string p = at("/objects", index);
+    r.object(j, p, {"name", "mesh", "material", "transform", "mirror", "receiver", "casts_shadow"},
+             "an object");
+    Object o;
+    o.name =
+        j.contains("name") ? r.string(j["name"], at(p, "name")) : fmt::format("object{}", index);
+    if (!j.contains("mesh")) r.fail(p, "an object needs a \"mesh\"");
+    if (j.contains("material")) {
+        const std::string name = r.string(j["material"], at(p, "material"));
+        auto it = materials.find(name);
+        if (it == materials.end()) {
+            std::vector<std::string> names;
+            for (const auto& [n, unused] : materials) names.push_back(n);
+            r.fail(at(p, "material"),
+                   fmt::format("undefined material \"{}\" (defined: {})", name, listOf(names)));
+        }
+        o.material = it->second;
+    }
+    if (j.contains("mirror")) {
+        const json& m = j["mirror"];
+        const std::string q = at(p, "mirror");
+        if (m.is_boolean()) {
+            o.mirror = m.get<bool>();
+        } else {
+            r.object(m, q, {"reflectance"}, "a mirror (true, false or {\"reflectance\": r})");
+            o.mirror = true;
+            if (m.contains("reflectance"))
+                o.reflectance = float(r.number(m["reflectance"], at(q, "reflectance"), 0.0, 1.0,
+                                               "a number in [0, 1]"));
+        }
+    }
+    if (j.contains("receiver")) o.receiver = r.boolean(j["receiver"], at(p, "receiver"));
+    if (o.mirror && o.receiver) r.fail(p, "an object cannot be both a mirror and a receiver");
+    o.castsShadow = !o.mirror && !o.receiver;
+    if (j.contains("casts_shadow"))
+        o.castsShadow = r.boolean(j["casts_shadow"], at(p, "casts_shadow"));
+
+    const Mesh local = readMesh(r, j["mesh"], at(p, "mesh"), base);
+    const Transform t = j.contains("transform")
+                            ? readTransform(r, j["transform"], at(p, "transform"))
+                            : Transform{};
+    o.mesh = transformMesh(local, t.matrix());
+    if (o.mesh.triangles.empty()) r.fail(at(p, "mesh"), "the mesh has no non-degenerate triangle");
+    finishObject(o, r.file(), p);
+    return o;
+}
+
+/// "line L, column C" of byte offset `byte` (1-based, as nlohmann reports it) in `text`.
+std::string lineColumn(std::string_view text, std::size_t byte) {
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+        if (text[i] == '\n')
+            ++line, column = 1;
+        else
+            ++column;
+    }
+    return fmt::format("line {}, column {}", line, column);
+}
+
+}  // namespace
+
+Scene parseScene(std::string_view text, const std::filesystem::path& path) {
+    const std::string file = path.string();
+    const Reader r(file);
+    json doc;
+    try {
+        doc = json::parse(text.begin(), text.end());
+    } catch (const json::parse_error& e) {
+        // nlohmann's message is "[json.exception.parse_error.101] parse error at line 3, ...: why".
+        std::string why = e.what();
+        if (auto colon = why.find(": "); colon != std::string::npos) why = why.substr(colon + 2);
+        throw Error(file, lineColumn(text, e.byte), "malformed JSON: " + why);
+    } catch (const json::exception& e) {
+        // E.g. out_of_range 406, a number too large for a double: no position is known.
+        std::string why = e.what();
+        if (auto bracket = why.find("] "); bracket != std::string::npos)
+            why = why.substr(bracket + 2);
+        throw Error(file, "malformed JSON: " + why);
+    }
+    r.object(
+        doc, "",
+        {"format", "camera", "background", "ambient", "lights", "shadow", "materials", "objects"},
+        "the scene");
+    if (doc.contains("format")) {
+        const json& f = doc["format"];
+        if (!f.is_number_integer() || f.get<long long>() != kFormatVersion)
+            r.fail("/format",
+                   fmt::format("unsupported format version {} (this stencilref reads format {})",
+                               shown(f), kFormatVersion));
+    }
+    const std::filesystem::path base = path.parent_path();
+    Scene scene;
+    scene.path = path;
+    scene.contentHash = hashBytes(text);
+    if (!doc.contains("camera")) r.fail("", "the scene needs a \"camera\"");
+    scene.camera = readCamera(r, doc["camera"]);
+    if (doc.contains("background")) scene.background = r.colour(doc["background"], "/background");
+    if (doc.contains("ambient")) scene.ambient = r.colour(doc["ambient"], "/ambient");
+
+    if (doc.contains("lights")) {
+        const json& lights = doc["lights"];
+        if (!lights.is_array())
+            r.fail("/lights", fmt::format("expected an array of lights, got {}", shown(lights)));
+        for (std::size_t i = 0; i < lights.size(); ++i)
+            scene.lights.push_back(readLight(r, lights[i], at("/lights", i)));
+    }
+    if (doc.contains("shadow")) {
+        const json& s = doc["shadow"];
+        r.object(s, "/shadow", {"light", "alpha"}, "the shadow settings");
+        ShadowSettings settings;
+        if (s.contains("light"))
+            settings.light = r.integer(s["light"], "/shadow/light", 0, 1 << 20);
+        if (s.contains("alpha"))
+            settings.alpha =
+                float(r.number(s["alpha"], "/shadow/alpha", 0.0, 1.0, "a number in [0, 1]"));
+        scene.shadow = settings;
+    }
+
+    scene.materials.push_back(defaultMaterial());
+    std::map<std::string, int> materialIndex{{"default", 0}};
+    if (doc.contains("materials")) {
+        const json& materials = doc["materials"];
+        if (!materials.is_object())
+            r.fail("/materials",
+                   fmt::format("expected an object of named materials, got {}", shown(materials)));
+        TextureCache cache;
+        for (const auto& [name, value] : materials.items()) {
+            const std::string p = at("/materials", name);
+            Material m = readMaterial(r, value, name, p, base, cache);
+            if (name == "default") {
+                scene.materials[0] = std::move(m);
+            } else {
+                materialIndex[name] = int(scene.materials.size());
+                scene.materials.push_back(std::move(m));
+            }
+        }
+    }
+    if (!doc.contains("objects")) r.fail("", "the scene needs \"objects\" (an array)");
+    const json& objects = doc["objects"];
+    if (!objects.is_array())
+        r.fail("/objects", fmt::format("expected an array of objects, got {}", shown(objects)));
+    for (std::size_t i = 0; i < objects.size(); ++i)
+        scene.objects.push_back(readObject(r, objects[i], i, base, materialIndex));
+    validateScene(scene, file);
+    return scene;
+}
+
+Scene loadScene(const std::filesystem::path& path) {
+    const std::string file = path.string();
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error(file, "no such file");
+    if (std::filesystem::is_directory(path, ec)) throw Error(file, "is a folder, not a scene file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(file, "cannot open the file for reading");
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw Error(file, "cannot read the file");
+    return parseScene(text.str(), path);
+}
+
+}  // namespace stencilref::scenes

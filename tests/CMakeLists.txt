@@ -1,0 +1,26 @@
+# One GoogleTest executable per module, labelled by module in CTest.
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+# Render tests write the images they compared here when they fail.
+set(STENCILREF_TEST_OUTPUT_DIR "${PROJECT_BINARY_DIR}/test-output")
+
+# stencilref_add_test(<module> <sources>...): tests/<module>/ as `<module>_test`.
+function(stencilref_add_test module)
+    add_executable(${module}_test ${ARGN})
+    target_link_libraries(${module}_test PRIVATE GTest::gtest GTest::gtest_main stencilref::warnings)
+    target_compile_definitions(${module}_test PRIVATE
+        STENCILREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        STENCILREF_TEST_OUTPUT_DIR="${STENCILREF_TEST_OUTPUT_DIR}"
+        STENCILREF_CLI="$<TARGET_FILE:stencilref>")
+    add_dependencies(${module}_test stencilref)
+    gtest_discover_tests(${module}_test
+        PROPERTIES LABELS ${module}
+        DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(scenes)
+add_subdirectory(raytrace)
+add_subdirectory(raster)
+add_subdirectory(cli)

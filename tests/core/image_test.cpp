@@ -1,0 +1,617 @@
+// The core module: Error's text, the Image type, its EXR and PNG files, sRGB, the AOV names.
+// Expected values are worked out here from the definitions (IEC 61966-2-1, the OpenEXR header
+// layout), not from the code under test.
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "core/aov.h"
+#include "core/error.h"
+#include "core/image.h"
+
+namespace stencilref {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------------
+// Helpers
+
+/// A fresh, empty folder per test, removed afterwards.
+class ImageFileTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        m_dir = fs::temp_directory_path() / ("stencilref-core-test-" + std::to_string(::getpid()) +
+                                             "-" + info->test_suite_name() + "-" + info->name());
+        fs::remove_all(m_dir);
+        fs::create_directories(m_dir);
+    }
+    void TearDown() override { fs::remove_all(m_dir); }
+
+    const fs::path& dir() const { return m_dir; }
+
+    /// The names in dir(), sorted.
+    std::set<std::string> listing() const {
+        std::set<std::string> names;
+        for (const auto& entry : fs::directory_iterator(m_dir))
+            names.insert(entry.path().filename().string());
+        return names;
+    }
+
+private:
+    fs::path m_dir;
+};
+
+std::vector<unsigned char> readBytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::uint32_t bits(float value) { return std::bit_cast<std::uint32_t>(value); }
+
+/// One attribute of an OpenEXR header: its type name and raw value bytes.
+struct ExrAttribute {
+    std::string type;
+    std::string value;
+};
+
+/// The attributes of a single-part OpenEXR file's header, parsed from the layout in the OpenEXR
+/// file-format document: magic 76 2f 31 01, 4 version bytes, then `name\0 type\0 int32 size
+/// value` until an empty name.
+std::map<std::string, ExrAttribute> readExrHeader(const fs::path& path) {
+    const std::vector<unsigned char> bytes = readBytes(path);
+    std::map<std::string, ExrAttribute> header;
+    if (bytes.size() < 8 || bytes[0] != 0x76 || bytes[1] != 0x2f || bytes[2] != 0x31 ||
+        bytes[3] != 0x01) {
+        ADD_FAILURE() << path << " is not an OpenEXR file";
+        return header;
+    }
+    std::size_t at = 8;
+    const auto readString = [&] {
+        std::string text;
+        while (at < bytes.size() && bytes[at] != 0)
+            text += char(bytes[at++]);
+        ++at;
+        return text;
+    };
+    while (at < bytes.size()) {
+        const std::string name = readString();
+        if (name.empty())
+            break;
+        ExrAttribute attribute;
+        attribute.type = readString();
+        std::uint32_t size = 0;
+        for (int i = 3; i >= 0; --i)
+            size = (size << 8) | bytes[at + std::size_t(i)];
+        at += 4;
+        attribute.value.assign(bytes.begin() + std::ptrdiff_t(at),
+                               bytes.begin() + std::ptrdiff_t(at + size));
+        at += size;
+        header[name] = attribute;
+    }
+    return header;
+}
+
+/// The `chlist` attribute as (name, OpenEXR pixel type: 0 uint, 1 half, 2 float) pairs.
+std::vector<std::pair<std::string, int>> exrChannels(const std::string& chlist) {
+    std::vector<std::pair<std::string, int>> channels;
+    std::size_t at = 0;
+    while (at < chlist.size() && chlist[at] != 0) {
+        const std::size_t end = chlist.find('\0', at);
+        const std::string name = chlist.substr(at, end - at);
+        const int type = static_cast<unsigned char>(chlist[end + 1]);
+        channels.emplace_back(name, type);
+        at = end + 1 + 16;  // pixel type, pLinear + 3 reserved, x and y sampling
+    }
+    return channels;
+}
+
+/// An image whose every value is distinct, so a swapped row, column or channel shows.
+Image makeNumberedImage(int width, int height, const std::vector<std::string>& extras) {
+    Image image(width, height);
+    for (const std::string& name : extras)
+        image.addChannel(name);
+    for (std::size_t c = 0; c < image.channelNames().size(); ++c)
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x)
+                image.at(c, x, y) = float(c * 1000 + std::size_t(y * width + x)) + 0.25f;
+    return image;
+}
+
+/// The sRGB 8-bit code of a linear value, straight from IEC 61966-2-1 in double precision.
+int srgbByte(double linear) {
+    const double clamped = std::min(1.0, std::max(0.0, linear));
+    const double encoded =
+        clamped <= 0.0031308 ? 12.92 * clamped : 1.055 * std::pow(clamped, 1.0 / 2.4) - 0.055;
+    return int(std::lround(encoded * 255.0));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Error and checks
+
+TEST(Error, WhatJoinsFileLocationAndMessage) {
+    const Error error("demo.json", "/objects/2/mesh/size",
+                      "expected 3 positive numbers, got [1,-2,1]");
+    EXPECT_STREQ(error.what(),
+                 "demo.json: /objects/2/mesh/size: expected 3 positive numbers, got [1,-2,1]");
+    EXPECT_EQ(error.file(), "demo.json");
+    EXPECT_EQ(error.location(), "/objects/2/mesh/size");
+    EXPECT_EQ(error.message(), "expected 3 positive numbers, got [1,-2,1]");
+}
+
+TEST(Error, WhatLeavesOutEmptyParts) {
+    EXPECT_STREQ(Error("demo.json", "cannot open").what(), "demo.json: cannot open");
+    EXPECT_STREQ(Error("demo.json", "line 3, column 7", "bad token").what(),
+                 "demo.json: line 3, column 7: bad token");
+    EXPECT_STREQ(Error("", "/camera", "missing").what(), "/camera: missing");
+    EXPECT_STREQ(Error("", "", "plain").what(), "plain");
+    EXPECT_TRUE(Error("a", "b").location().empty());
+}
+
+TEST(Error, IsARuntimeError) {
+    try {
+        throw Error("f.exr", "broken");
+    } catch (const std::runtime_error& error) {
+        EXPECT_STREQ(error.what(), "f.exr: broken");
+    }
+}
+
+TEST(CheckDeathTest, FailedCheckPrintsBothValuesAndAborts) {
+    const int one = 1;
+    const int two = 2;
+    EXPECT_DEATH(STENCILREF_CHECK_EQ(one, two),
+                 "stencilref: internal check failed at .*image_test\\.cpp:[0-9]+: "
+                 "one == two \\(1 vs\\. 2\\)");
+    EXPECT_DEATH(STENCILREF_CHECK(one > two),
+                 "stencilref: internal check failed at .*image_test\\.cpp:[0-9]+: one > two");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Image
+
+TEST(Image, NewImageIsBlackAndOpaque) {
+    const Image image(3, 2);
+    EXPECT_EQ(image.width(), 3);
+    EXPECT_EQ(image.height(), 2);
+    EXPECT_EQ(image.pixelCount(), 6u);
+    EXPECT_EQ(image.channelNames(), (std::vector<std::string>{"R", "G", "B", "A"}));
+    for (std::size_t c = 0; c < 4; ++c) {
+        ASSERT_EQ(image.channel(c).size(), 6u);
+        for (const float v : image.channel(c))
+            EXPECT_EQ(v, c == 3 ? 1.0f : 0.0f);
+    }
+}
+
+TEST(Image, ChannelLookupByName) {
+    Image image(2, 2);
+    EXPECT_EQ(image.findChannel("R"), 0u);
+    EXPECT_EQ(image.findChannel("A"), 3u);
+    EXPECT_FALSE(image.findChannel("mirror").has_value());
+
+    const std::size_t mirror = image.addChannel(aov::kMirror, 0.5f);
+    EXPECT_EQ(mirror, 4u);
+    EXPECT_TRUE(image.hasChannel("mirror"));
+    EXPECT_EQ(image.channel("mirror")[3], 0.5f);
+    const std::size_t z = image.addChannel(aov::kZ);
+    EXPECT_EQ(z, 5u);
+
+    // Adding an existing channel returns it and keeps its values.
+    image.at(mirror, 1, 1) = 7.0f;
+    EXPECT_EQ(image.addChannel("mirror", 0.0f), mirror);
+    EXPECT_EQ(image.at(mirror, 1, 1), 7.0f);
+    EXPECT_EQ(image.channelNames().size(), 6u);
+
+    // at(c, x, y) is row-major with row 0 at the top: index y * width + x.
+    image.at(0, 1, 0) = 3.0f;
+    EXPECT_EQ(image.channel("R")[1], 3.0f);
+    image.at(0, 0, 1) = 4.0f;
+    EXPECT_EQ(image.channel(0)[2], 4.0f);
+}
+
+TEST(Image, MissingChannelThrowsErrorNamingIt) {
+    const Image image(1, 1);
+    try {
+        (void)image.channel("objectId");
+        FAIL() << "expected an Error";
+    } catch (const Error& error) {
+        EXPECT_NE(std::string(error.what()).find("'objectId'"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("R, G, B, A"), std::string::npos) << error.what();
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// sRGB
+
+TEST(Srgb, EdgePointsOfThePiecewiseCurve) {
+    EXPECT_EQ(linearToSrgb(0.0f), 0.0f);
+    EXPECT_NEAR(linearToSrgb(1.0f), 1.0f, 1e-6f);
+    // The break point: 12.92 · 0.0031308 = 0.040449936 on both segments.
+    EXPECT_NEAR(linearToSrgb(0.0031308f), 0.040449936f, 1e-6f);
+    EXPECT_NEAR(srgbToLinear(0.04045f), 0.04045f / 12.92f, 1e-7f);
+    EXPECT_EQ(srgbToLinear(0.0f), 0.0f);
+    EXPECT_NEAR(srgbToLinear(1.0f), 1.0f, 1e-6f);
+    // Mid grey: 1.055 · 0.5^(1/2.4) − 0.055 = 0.735356983.
+    EXPECT_NEAR(linearToSrgb(0.5f), 0.735356983f, 1e-6f);
+    EXPECT_NEAR(srgbToLinear(0.735356983f), 0.5f, 1e-6f);
+}
+
+TEST(Srgb, EncodeAndDecodeAreInverses) {
+    for (int i = 0; i <= 1000; ++i) {
+        const float v = float(i) / 1000.0f;
+        EXPECT_NEAR(srgbToLinear(linearToSrgb(v)), v, 1e-6f + 1e-5f * v) << v;
+        EXPECT_NEAR(linearToSrgb(srgbToLinear(v)), v, 1e-6f + 1e-5f * v) << v;
+    }
+    for (int code = 0; code < 256; ++code) {
+        const float encoded = float(code) / 255.0f;
+        EXPECT_EQ(std::lround(linearToSrgb(srgbToLinear(encoded)) * 255.0f), code);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// EXR
+
+TEST_F(ImageFileTest, ExrRoundTripKeepsEveryValueBitExactly) {
+    Image image(4, 3);
+    image.addChannel(aov::kZ);
+    image.addChannel(aov::kObjectId);
+    const std::vector<float> specials = {
+        0.0f,
+        -0.0f,
+        -1.5f,
+        1e-40f,  // denormal
+        std::numeric_limits<float>::denorm_min(),
+        -std::numeric_limits<float>::denorm_min(),
+        std::numeric_limits<float>::infinity(),
+        -std::numeric_limits<float>::infinity(),
+        std::numeric_limits<float>::quiet_NaN(),
+        std::bit_cast<float>(std::uint32_t(0x7fc12345)),  // NaN with a payload
+        std::numeric_limits<float>::max(),
+        std::numeric_limits<float>::lowest(),
+        0.1f,
+        1.0f / 3.0f,
+        std::numeric_limits<float>::min(),
+    };
+    std::size_t k = 0;
+    for (std::size_t c = 0; c < image.channelNames().size(); ++c)
+        for (float& v : image.channel(c))
+            v = specials[k++ % specials.size()];
+
+    const fs::path path = dir() / "specials.exr";
+    writeImage(image, path);
+    const Image back = readImage(path);
+    ASSERT_EQ(back.width(), 4);
+    ASSERT_EQ(back.height(), 3);
+    for (const std::string& name : image.channelNames()) {
+        ASSERT_TRUE(back.hasChannel(name)) << name;
+        const auto expected = image.channel(name);
+        const auto actual = back.channel(name);
+        for (std::size_t i = 0; i < expected.size(); ++i)
+            EXPECT_EQ(bits(actual[i]), bits(expected[i]))
+                << name << "[" << i << "] = " << actual[i] << ", expected " << expected[i];
+    }
+}
+
+TEST_F(ImageFileTest, ExrRoundTripKeepsPixelPositions) {
+    const Image image = makeNumberedImage(7, 5, {"mirror", "bounces"});
+    const fs::path path = dir() / "numbered.exr";
+    writeImage(image, path);
+    const Image back = readImage(path);
+    ASSERT_EQ(back.width(), 7);
+    ASSERT_EQ(back.height(), 5);
+    for (const std::string& name : image.channelNames())
+        for (int y = 0; y < 5; ++y)
+            for (int x = 0; x < 7; ++x)
+                EXPECT_EQ(back.at(*back.findChannel(name), x, y),
+                          image.at(*image.findChannel(name), x, y))
+                    << name << " (" << x << ", " << y << ")";
+}
+
+TEST_F(ImageFileTest, ExrReadGivesRgbaThenExtrasInByteWiseNameOrder) {
+    // Added in an order that is neither alphabetical nor OpenImageIO's layer grouping.
+    const std::vector<std::string> extras = {
+        aov::kObjectId,
+        aov::kMirror,
+        aov::virtualChannel(3, 'R'),
+        aov::virtualChannel(3, 'G'),
+        aov::virtualChannel(3, 'B'),
+        aov::kZ,
+        aov::kShadowLayers,
+        aov::virtualChannel(12, 'R'),
+    };
+    const Image image = makeNumberedImage(2, 2, extras);
+    const fs::path path = dir() / "order.exr";
+    writeImage(image, path);
+    const Image back = readImage(path);
+    EXPECT_EQ(
+        back.channelNames(),
+        (std::vector<std::string>{"R", "G", "B", "A", "Z", "mirror", "objectId", "shadowLayers",
+                                  "virtual12.R", "virtual3.B", "virtual3.G", "virtual3.R"}));
+    for (const std::string& name : image.channelNames())
+        EXPECT_EQ(back.channel(name)[3], image.channel(name)[3]) << name;
+}
+
+TEST_F(ImageFileTest, ExrKeepsMetadataUnderThePrefix) {
+    Image image(2, 1);
+    image.metadata()[aov::kMetaRenderer] = "raytrace";
+    image.metadata()[aov::kMetaOffsets] = "0.5,0.5;0.25,0.75";
+    image.metadata()[aov::kMetaSceneFile] = "scenes/demo.json";
+    image.metadata()["empty"] = "";
+    const fs::path path = dir() / "meta.exr";
+    writeImage(image, path);
+
+    const auto header = readExrHeader(path);
+    ASSERT_TRUE(header.contains("stencilref:renderer"));
+    EXPECT_EQ(header.at("stencilref:renderer").type, "string");
+    EXPECT_EQ(header.at("stencilref:renderer").value, "raytrace");
+    EXPECT_EQ(header.at("stencilref:sampleOffsets").value, "0.5,0.5;0.25,0.75");
+
+    EXPECT_FALSE(header.contains("stencilref:empty"));
+
+    const Image back = readImage(path);
+    image.metadata().erase("empty");  // an empty value is not stored
+    EXPECT_EQ(back.metadata(), image.metadata());
+}
+
+TEST_F(ImageFileTest, ExrHeaderHasFloatChannelsZipAndNoTimestamp) {
+    Image image(3, 3);
+    image.addChannel(aov::kMirror);
+    image.addChannel(aov::virtualChannel(3, 'R'));
+    const fs::path path = dir() / "header.exr";
+    writeImage(image, path);
+
+    const auto header = readExrHeader(path);
+    ASSERT_TRUE(header.contains("channels"));
+    const auto channels = exrChannels(header.at("channels").value);
+    // OpenEXR keeps its channel list sorted by name, whatever order it was given.
+    ASSERT_EQ(channels.size(), 6u);
+    const std::vector<std::string> expectedNames = {"A", "B", "G", "R", "mirror", "virtual3.R"};
+    for (std::size_t i = 0; i < channels.size(); ++i) {
+        EXPECT_EQ(channels[i].first, expectedNames[i]);
+        EXPECT_EQ(channels[i].second, 2) << channels[i].first << " is not 32-bit float";
+    }
+    ASSERT_TRUE(header.contains("compression"));
+    ASSERT_EQ(header.at("compression").value.size(), 1u);
+    EXPECT_EQ(int(header.at("compression").value[0]), 3) << "expected ZIP_COMPRESSION";
+    // OpenImageIO would stamp the time of writing here; it must be empty or absent.
+    if (header.contains("capDate")) {
+        EXPECT_EQ(header.at("capDate").value, "");
+    }
+}
+
+TEST_F(ImageFileTest, SameImageWritesIdenticalBytes) {
+    Image image = makeNumberedImage(16, 9, {"objectId", "Z"});
+    image.metadata()["renderer"] = "raster";
+    for (const char* ext : {".exr", ".png"}) {
+        const fs::path first = dir() / (std::string("first") + ext);
+        const fs::path second = dir() / (std::string("second") + ext);
+        writeImage(image, first);
+        writeImage(image, second);
+        const auto a = readBytes(first);
+        EXPECT_FALSE(a.empty());
+        EXPECT_TRUE(a == readBytes(second)) << ext;
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// PNG
+
+TEST_F(ImageFileTest, PngStoresSrgb8BitColourWithoutAlpha) {
+    const std::vector<float> linear = {0.5f, 0.0f,  1.0f, 0.0031308f,
+                                       0.2f, -1.0f, 2.0f, std::numeric_limits<float>::quiet_NaN()};
+    Image image(int(linear.size()), 1);
+    for (std::size_t i = 0; i < linear.size(); ++i) {
+        image.at(0, int(i), 0) = linear[i];
+        image.at(1, int(i), 0) = linear[i];
+        image.at(2, int(i), 0) = linear[i];
+        image.at(3, int(i), 0) = 0.25f;  // PNG is colour only: alpha is not stored
+    }
+    image.addChannel(aov::kMirror, 1.0f);
+    image.metadata()["renderer"] = "raytrace";
+    const fs::path path = dir() / "colour.png";
+    writeImage(image, path);
+
+    // IHDR right after the 8-byte signature: bit depth 8, colour type 2 (RGB, no alpha).
+    const auto bytes = readBytes(path);
+    ASSERT_GT(bytes.size(), 26u);
+    EXPECT_EQ(std::memcmp(bytes.data() + 12, "IHDR", 4), 0);
+    EXPECT_EQ(bytes[24], 8);
+    EXPECT_EQ(bytes[25], 2);
+
+    EXPECT_EQ(srgbByte(0.5), 188);  // the worked example: 0.735357 · 255 = 187.5 → 188
+    const std::vector<int> expected = {188,           0,           255, srgbByte(0.0031308),
+                                       srgbByte(0.2), 0 /*clamp*/, 255, 0 /*NaN*/};
+    EXPECT_EQ(expected[3], 10);  // 0.040449936 · 255 = 10.3
+
+    const Image back = readImage(path);
+    EXPECT_EQ(back.channelNames(), (std::vector<std::string>{"R", "G", "B", "A"}));
+    EXPECT_TRUE(back.metadata().empty());
+    for (std::size_t i = 0; i < linear.size(); ++i) {
+        for (std::size_t c = 0; c < 3; ++c) {
+            // readImage decodes sRGB to linear: code / 255 through the inverse curve.
+            const float value = back.at(c, int(i), 0);
+            EXPECT_NEAR(value, srgbToLinear(float(expected[i]) / 255.0f), 1e-6f)
+                << "pixel " << i << " channel " << c;
+            EXPECT_EQ(std::lround(linearToSrgb(value) * 255.0f), expected[i]);
+        }
+        EXPECT_EQ(back.at(3, int(i), 0), 1.0f);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing safely
+
+TEST_F(ImageFileTest, WriteIntoMissingFolderThrowsAndLeavesNoFile) {
+    const fs::path path = dir() / "missing" / "out.exr";
+    try {
+        writeImage(Image(2, 2), path);
+        FAIL() << "expected an Error";
+    } catch (const Error& error) {
+        EXPECT_EQ(error.file(), path.string());
+        EXPECT_EQ(std::string(error.what()).rfind(path.string() + ": ", 0), 0u) << error.what();
+    }
+    EXPECT_FALSE(fs::exists(dir() / "missing"));
+    EXPECT_TRUE(listing().empty());
+}
+
+TEST_F(ImageFileTest, WriteReplacesAnExistingFile) {
+    const fs::path path = dir() / "image.exr";
+    Image first(2, 2);
+    first.at(0, 0, 0) = 1.0f;
+    first.addChannel("mirror");
+    writeImage(first, path);
+
+    Image second(3, 1);
+    second.at(0, 0, 0) = 2.0f;
+    writeImage(second, path);
+
+    const Image back = readImage(path);
+    EXPECT_EQ(back.width(), 3);
+    EXPECT_EQ(back.at(0, 0, 0), 2.0f);
+    EXPECT_FALSE(back.hasChannel("mirror"));
+    EXPECT_EQ(listing(), (std::set<std::string>{"image.exr"}));
+}
+
+TEST_F(ImageFileTest, WritesLeaveNoTemporaryFiles) {
+    const Image image = makeNumberedImage(5, 4, {"objectId"});
+    for (int i = 0; i < 3; ++i) {
+        writeImage(image, dir() / "a.exr");
+        writeImage(image, dir() / "a.png");
+        writeImage(image, dir() / "b.exr");
+    }
+    EXPECT_EQ(listing(), (std::set<std::string>{"a.exr", "a.png", "b.exr"}));
+}
+
+TEST_F(ImageFileTest, FailedRenameRemovesTheTemporaryFile) {
+    // A folder where the file should go: the image is written, but cannot be renamed onto it.
+    const fs::path path = dir() / "taken.exr";
+    fs::create_directory(path);
+    fs::create_directory(path / "keep");
+    EXPECT_THROW(writeImage(Image(2, 2), path), Error);
+    EXPECT_EQ(listing(), (std::set<std::string>{"taken.exr"}));
+    EXPECT_TRUE(fs::is_directory(path / "keep"));
+}
+
+TEST_F(ImageFileTest, UnknownExtensionListsTheSupportedOnes) {
+    const fs::path path = dir() / "image.tif";
+    try {
+        writeImage(Image(2, 2), path);
+        FAIL() << "expected an Error";
+    } catch (const Error& error) {
+        const std::string what = error.what();
+        EXPECT_EQ(error.file(), path.string());
+        EXPECT_NE(what.find(".tif"), std::string::npos) << what;
+        EXPECT_NE(what.find(".exr"), std::string::npos) << what;
+        EXPECT_NE(what.find(".png"), std::string::npos) << what;
+    }
+    EXPECT_THROW(writeImage(Image(2, 2), dir() / "noextension"), Error);
+    EXPECT_TRUE(listing().empty());
+}
+
+TEST_F(ImageFileTest, EmptyImageIsNotWritten) {
+    EXPECT_THROW(writeImage(Image(), dir() / "empty.exr"), Error);
+    EXPECT_TRUE(listing().empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading
+
+TEST_F(ImageFileTest, ReadingAMissingFileNamesIt) {
+    const fs::path path = dir() / "nothere.exr";
+    try {
+        (void)readImage(path);
+        FAIL() << "expected an Error";
+    } catch (const Error& error) {
+        EXPECT_EQ(error.file(), path.string());
+        EXPECT_STREQ(error.what(), (path.string() + ": cannot read image: no such file").c_str());
+    }
+}
+
+TEST_F(ImageFileTest, ReadingACorruptFileNamesIt) {
+    const fs::path path = dir() / "corrupt.exr";
+    std::ofstream(path, std::ios::binary) << "this is not an OpenEXR file, only text";
+    try {
+        (void)readImage(path);
+        FAIL() << "expected an Error";
+    } catch (const Error& error) {
+        EXPECT_EQ(error.file(), path.string());
+        EXPECT_EQ(std::string(error.what()).rfind(path.string() + ": cannot read image", 0), 0u)
+            << error.what();
+    }
+}
+
+TEST_F(ImageFileTest, ReadingATruncatedExrFails) {
+    const fs::path path = dir() / "truncated.exr";
+    writeImage(makeNumberedImage(64, 64, {"Z"}), path);
+    const auto bytes = readBytes(path);
+    {
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size() / 2));
+    }
+    EXPECT_THROW((void)readImage(path), Error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// AOV names and metadata helpers
+
+TEST(Aov, VirtualChannelNames) {
+    EXPECT_EQ(aov::virtualChannel(3, 'R'), "virtual3.R");
+    EXPECT_EQ(aov::virtualChannel(12, 'B'), "virtual12.B");
+}
+
+TEST(Aov, ToolVersionIsSemantic) {
+    // MAJOR.MINOR.PATCH, digits only (checked by hand: std::regex trips GCC 12's
+    // -Wmaybe-uninitialized under the sanitizers).
+    const std::string version = toolVersion();
+    int dots = 0;
+    bool digitBeforeEachDot = true;
+    for (std::size_t i = 0; i < version.size(); ++i) {
+        if (version[i] == '.') {
+            ++dots;
+            digitBeforeEachDot = digitBeforeEachDot && i > 0 && version[i - 1] != '.';
+        } else {
+            EXPECT_TRUE(version[i] >= '0' && version[i] <= '9') << version;
+        }
+    }
+    EXPECT_EQ(dots, 2) << version;
+    EXPECT_TRUE(digitBeforeEachDot && !version.empty() && version.back() != '.') << version;
+}
+
+TEST(Aov, CpuIsaIsOneOfTheKnownNames) {
+    const std::set<std::string> known = {"avx512", "avx2", "avx", "sse4.2", "sse2", "generic"};
+    EXPECT_TRUE(known.contains(cpuIsa())) << cpuIsa();
+    EXPECT_EQ(cpuIsa(), cpuIsa());
+}
+
+TEST(Aov, FormatOffsetsMatchesPrintfG9) {
+    EXPECT_EQ(formatOffsets({}), "");
+    const std::vector<glm::vec2> one = {{0.5f, 0.5f}};
+    EXPECT_EQ(formatOffsets(one), "0.5,0.5");
+    const std::vector<glm::vec2> several = {{0.125f, 0.1f}, {1.0f / 3.0f, 0.0f}, {0.875f, 0.625f}};
+    std::string expected;
+    char buffer[64];
+    for (const glm::vec2& o : several) {
+        std::snprintf(buffer, sizeof buffer, "%s%.9g,%.9g", expected.empty() ? "" : ";",
+                      double(o.x), double(o.y));
+        expected += buffer;
+    }
+    EXPECT_EQ(formatOffsets(several), expected);
+    EXPECT_EQ(expected, "0.125,0.100000001;0.333333343,0;0.875,0.625");
+}
+
+}  // namespace
+}  // namespace stencilref

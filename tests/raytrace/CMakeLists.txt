@@ -1,0 +1,1 @@
+# raytrace tests: to come.

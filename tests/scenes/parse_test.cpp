@@ -1,0 +1,349 @@
+// The scene format: what it accepts, and the exact message of every kind of bad input.
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "scenes/scenes.h"
+
+namespace stencilref::scenes {
+namespace {
+
+using nlohmann::json;
+
+json validScene() {
+    return json::parse(R"({
+      "format": 1,
+      "camera": {"eye": [0, 2.5, -6], "target": [0, 0.8, 0.5], "width": 64, "height": 48},
+      "lights": [{"type": "point", "position": [2, 6, -2]},
+                 {"type": "directional", "direction": [0, -2, 0], "color": [0.2, 0.2, 0.2]}],
+      "shadow": {"light": 0, "alpha": 0.5},
+      "materials": {"grass": {"albedo": [0.2, 0.6, 0.2]}, "red": {"albedo": [0.8, 0.1, 0.1]}},
+      "objects": [
+        {"name": "ground", "mesh": {"type": "grid", "size": [10, 10], "divisions": [4, 4]},
+         "material": "grass", "receiver": true},
+        {"name": "mirror", "mesh": {"type": "quad", "size": [4, 3]},
+         "transform": {"rotate_deg": [0, 180, 0], "translate": [0, 1.5, 3]},
+         "mirror": {"reflectance": 0.9}},
+        {"name": "crate", "mesh": {"type": "box", "size": [1, 1, 1]}, "material": "red",
+         "transform": {"translate": [0, 0.5, 0]}}
+      ]
+    })");
+}
+
+Scene parse(const json& j) { return parseScene(j.dump(), "demo.json"); }
+
+/// Parses `j` and expects an Error at `pointer` whose message is `message`.
+void expectError(const json& j, const std::string& pointer, const std::string& message) {
+    try {
+        parse(j);
+        ADD_FAILURE() << "expected an error at " << pointer;
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "demo.json");
+        EXPECT_EQ(e.location(), pointer) << e.what();
+        EXPECT_EQ(e.message(), message) << e.what();
+    }
+}
+
+TEST(SceneFormat, ParsesTheExampleWithRolesPlanesAndMaterials) {
+    const Scene s = parse(validScene());
+    ASSERT_EQ(s.objects.size(), 3u);
+    EXPECT_EQ(s.camera.width, 64);
+    EXPECT_FLOAT_EQ(s.camera.fovYDeg, 50.0f);  // default
+    EXPECT_FLOAT_EQ(s.camera.nearClip, 0.05f);
+    EXPECT_FLOAT_EQ(s.camera.farClip, 1000.0f);
+    EXPECT_TRUE(s.objects[0].receiver);
+    EXPECT_FALSE(s.objects[0].castsShadow);
+    EXPECT_TRUE(s.objects[1].mirror);
+    EXPECT_FLOAT_EQ(s.objects[1].reflectance, 0.9f);
+    EXPECT_FALSE(s.objects[1].castsShadow);
+    EXPECT_TRUE(s.objects[2].castsShadow);
+    EXPECT_EQ(s.materials[std::size_t(s.objects[2].material)].name, "red");
+    EXPECT_EQ(s.materials[std::size_t(s.objects[1].material)].name, "default");
+    // The grid's front is +y; the quad turned 180° about y at z = 3 faces -z: plane -z + 3 = 0.
+    EXPECT_NEAR(glm::distance(s.objects[0].plane, glm::vec4(0, 1, 0, 0)), 0.0f, 1e-5f);
+    EXPECT_NEAR(glm::distance(s.objects[1].plane, glm::vec4(0, 0, -1, 3)), 0.0f, 1e-5f);
+    // The directional light's direction is normalised; its default colour is white.
+    EXPECT_NEAR(glm::distance(s.lights[1].direction, glm::vec3(0, -1, 0)), 0.0f, 1e-6f);
+    EXPECT_EQ(s.lights[0].color, glm::vec3(1.0f));
+    EXPECT_EQ(s.contentHash.size(), 16u);
+    // Defaults: CornflowerBlue (sRGB 100, 149, 237) in linear RGB, ambient 0.2.
+    EXPECT_NEAR(s.background.r, std::pow((100 / 255.0 + 0.055) / 1.055, 2.4), 1e-5);
+    EXPECT_NEAR(s.background.b, std::pow((237 / 255.0 + 0.055) / 1.055, 2.4), 1e-5);
+    EXPECT_EQ(s.ambient, glm::vec3(0.2f));
+}
+
+TEST(SceneFormat, FormatAbsentMeansCurrentAndOtherVersionsAreRefused) {
+    json j = validScene();
+    j.erase("format");
+    EXPECT_NO_THROW(parse(j));
+    j["format"] = 2;
+    expectError(j, "/format", "unsupported format version 2 (this stencilref reads format 1)");
+}
+
+TEST(SceneFormat, MalformedJsonGivesLineAndColumn) {
+    try {
+        parseScene("{\n  \"camera\": {\n    \"eye\": [0, 1,, 2]\n  }\n}", "bad.json");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "bad.json");
+        EXPECT_EQ(e.location(), "line 3, column 18") << e.what();
+        EXPECT_EQ(e.message().rfind("malformed JSON: ", 0), 0u) << e.what();
+    }
+}
+
+TEST(SceneFormat, UnknownKeysSuggestTheNearestValidOne) {
+    json j = validScene();
+    j["objects"][2]["transfrom"] = j["objects"][2]["transform"];
+    expectError(j, "/objects/2/transfrom",
+                "unknown key \"transfrom\" in an object (did you mean \"transform\"?)");
+    j = validScene();
+    j["camera"]["zoom"] = 2;
+    expectError(j, "/camera/zoom",
+                "unknown key \"zoom\" in the camera (valid keys: \"eye\", \"target\", \"up\", "
+                "\"fov_y_deg\", \"near\", \"far\", \"width\" or \"height\")");
+}
+
+TEST(SceneFormat, BoxSizeMustBeThreePositiveNumbers) {
+    json j = validScene();
+    j["objects"][2]["mesh"]["size"] = {1, -2, 1};
+    expectError(j, "/objects/2/mesh/size",
+                "expected 3 positive numbers at most 1e+06, got [1,-2,1]");
+    j["objects"][2]["mesh"]["size"] = {1, 2};
+    expectError(j, "/objects/2/mesh/size", "expected 3 positive numbers at most 1e+06, got [1,2]");
+    j["objects"][2]["mesh"]["size"] = "big";
+    expectError(j, "/objects/2/mesh/size",
+                "expected 3 positive numbers at most 1e+06, got \"big\"");
+}
+
+TEST(SceneFormat, WrongTypesAreNamed) {
+    json j = validScene();
+    j["objects"][0]["receiver"] = "yes";
+    expectError(j, "/objects/0/receiver", "expected true or false, got \"yes\"");
+    j = validScene();
+    j["camera"]["width"] = 64.5;
+    expectError(j, "/camera/width", "expected an integer in 1..16384, got 64.5");
+    j = validScene();
+    j["objects"] = json::object();
+    expectError(j, "/objects", "expected an array of objects, got {}");
+}
+
+TEST(SceneFormat, AbsurdAndOverflowingNumbersAreRefused) {
+    json j = validScene();
+    j["objects"][2]["transform"]["translate"] = {0, 1e30, 0};
+    expectError(j, "/objects/2/transform/translate",
+                "expected 3 numbers of magnitude at most 1e+06, got [0,1e+30,0]");
+    j = validScene();
+    j["objects"][2]["transform"]["scale"] = {1, 0, 1};
+    expectError(j, "/objects/2/transform/scale",
+                "expected 3 non-zero numbers of magnitude at most 1e+06, got [1,0,1]");
+    // JSON has no NaN; a number too large for a double is malformed JSON.
+    try {
+        parseScene(R"({"camera": {"eye": [1e999, 0, 0]}})", "x.json");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.message().rfind("malformed JSON: number overflow", 0), 0u) << e.what();
+    }
+}
+
+TEST(SceneFormat, CameraWidthAndHeightMustBeOneTo16384) {
+    json j = validScene();
+    j["camera"]["width"] = 0;
+    expectError(j, "/camera/width", "expected an integer in 1..16384, got 0");
+    j["camera"]["width"] = 16385;
+    expectError(j, "/camera/width", "expected an integer in 1..16384, got 16385");
+    j = validScene();
+    j["camera"]["height"] = -3;
+    expectError(j, "/camera/height", "expected an integer in 1..16384, got -3");
+}
+
+TEST(SceneFormat, DegenerateCamerasAreRefused) {
+    json j = validScene();
+    j["camera"]["target"] = j["camera"]["eye"];
+    expectError(j, "/camera/target", "the camera's target must differ from its eye");
+    j = validScene();
+    j["camera"]["up"] = {0, 0, 1};
+    j["camera"]["target"] = {0, 2.5, 0};  // view along +z, up along +z
+    expectError(j, "/camera/up", "up must not be parallel to the view direction (target - eye)");
+    j = validScene();
+    j["camera"]["fov_y_deg"] = 180;
+    expectError(j, "/camera/fov_y_deg", "expected a number of degrees in (0, 180), got 180");
+    j["camera"]["fov_y_deg"] = 0;
+    expectError(j, "/camera/fov_y_deg", "expected a number of degrees in (0, 180), got 0");
+    j = validScene();
+    j["camera"]["near"] = 10;
+    j["camera"]["far"] = 5;
+    expectError(j, "/camera/far", "expected a number greater than near (10), got 5");
+}
+
+TEST(SceneFormat, UnknownEnumerationsListTheValidValues) {
+    json j = validScene();
+    j["objects"][2]["mesh"]["type"] = "cube";
+    expectError(j, "/objects/2/mesh/type",
+                "unknown mesh type \"cube\" (valid: \"box\", \"quad\", \"grid\", \"sphere\", "
+                "\"teapot\" or \"obj\")");
+    j = validScene();
+    j["lights"][0]["type"] = "spot";
+    expectError(j, "/lights/0/type",
+                "unknown light type \"spot\" (valid: \"point\" or \"directional\")");
+    j = validScene();
+    j["materials"]["red"]["filter"] = "trilinear";
+    expectError(j, "/materials/red/filter",
+                "unknown filter \"trilinear\" (valid: \"nearest\" or \"bilinear\")");
+    j = validScene();
+    j["materials"]["red"]["wrap"] = "mirror";
+    expectError(j, "/materials/red/wrap",
+                "unknown wrap mode \"mirror\" (valid: \"repeat\" or \"clamp\")");
+}
+
+TEST(SceneFormat, UndefinedMaterialListsTheDefinedOnes) {
+    json j = validScene();
+    j["objects"][2]["material"] = "wood";
+    expectError(j, "/objects/2/material",
+                "undefined material \"wood\" (defined: \"default\", \"grass\" or \"red\")");
+}
+
+TEST(SceneFormat, MirrorAndReceiverAtOnceIsRefused) {
+    json j = validScene();
+    j["objects"][0]["mirror"] = true;
+    expectError(j, "/objects/0", "an object cannot be both a mirror and a receiver");
+}
+
+TEST(SceneFormat, NonPlanarMirrorsAndReceiversAreRefused) {
+    json j = validScene();
+    j["objects"][1]["mesh"] = {{"type", "box"}, {"size", {1, 1, 1}}};
+    try {
+        parse(j);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/objects/1");
+        EXPECT_EQ(e.message().rfind("a mirror must be planar", 0), 0u) << e.what();
+    }
+    j = validScene();
+    j["objects"][0]["mesh"] = {{"type", "sphere"}, {"radius", 1}};
+    try {
+        parse(j);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/objects/0");
+        EXPECT_EQ(e.message().rfind("a receiver must be planar", 0), 0u) << e.what();
+    }
+}
+
+TEST(SceneFormat, ZeroAreaMirrorIsRefused) {
+    json j = validScene();
+    // Scaled to (almost) nothing along y: every triangle is degenerate and dropped.
+    j["objects"][1]["transform"]["scale"] = {1, 1e-6, 1};
+    j["objects"][1]["mesh"]["size"] = {4, 1e-6};
+    try {
+        parse(j);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location().rfind("/objects/1", 0), 0u) << e.what();
+    }
+}
+
+TEST(SceneFormat, ShadowLightMustExistAndAlphaLieInZeroOne) {
+    json j = validScene();
+    j["shadow"]["light"] = 2;
+    expectError(j, "/shadow/light", "expected a light index in 0..1, got 2");
+    j["lights"] = json::array();
+    j["shadow"]["light"] = 0;
+    expectError(j, "/shadow/light", "light 0 does not exist: the scene has no lights");
+    j = validScene();
+    j["shadow"]["alpha"] = 1.5;
+    expectError(j, "/shadow/alpha", "expected a number in [0, 1], got 1.5");
+}
+
+TEST(SceneFormat, ShadowLightInAReceiverPlaneIsRefused) {
+    json j = validScene();
+    j["lights"][0]["position"] = {3, 0, 1};  // on the ground plane y = 0
+    expectError(j, "/shadow/light",
+                "the shadow light 0 lies in the plane of receiver 'ground' (/objects/0): it can "
+                "cast no shadow there");
+    j = validScene();
+    j["shadow"]["light"] = 1;
+    j["lights"][1]["direction"] = {1, 0, 0};  // parallel to the ground
+    expectError(j, "/shadow/light",
+                "the shadow light 1 is parallel to the plane of receiver 'ground' (/objects/0): "
+                "it can cast no shadow there");
+}
+
+TEST(SceneFormat, MissingRequiredPartsAreNamed) {
+    json j = validScene();
+    j.erase("camera");
+    expectError(j, "/", "the scene needs a \"camera\"");
+    j = validScene();
+    j["objects"][2].erase("mesh");
+    expectError(j, "/objects/2", "an object needs a \"mesh\"");
+    j = validScene();
+    j["lights"][0].erase("position");
+    expectError(j, "/lights/0", "a point light needs a \"position\"");
+}
+
+TEST(SceneFormat, MissingTextureAndMeshFilesNameTheirPointer) {
+    json j = validScene();
+    j["materials"]["red"]["texture"] = "textures/none.png";
+    try {
+        parse(j);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/materials/red/texture");
+        EXPECT_NE(e.message().find("none.png"), std::string::npos) << e.what();
+        EXPECT_NE(e.message().find("does not exist"), std::string::npos) << e.what();
+    }
+    j = validScene();
+    j["objects"][2]["mesh"] = {{"type", "obj"}, {"path", "meshes/none.obj"}};
+    try {
+        parse(j);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/objects/2/mesh/path");
+        EXPECT_NE(e.message().find("none.obj"), std::string::npos) << e.what();
+    }
+}
+
+TEST(SceneFormat, CastsShadowDefaultsAndCanBeSet) {
+    json j = validScene();
+    j["objects"][2]["casts_shadow"] = false;
+    j["objects"][0]["casts_shadow"] = true;
+    const Scene s = parse(j);
+    EXPECT_FALSE(s.objects[2].castsShadow);
+    EXPECT_TRUE(s.objects[0].castsShadow);
+}
+
+TEST(SceneFile, MissingFileAndFolderAreReported) {
+    EXPECT_THROW(loadScene("no/such/scene.json"), Error);
+    try {
+        loadScene(STENCILREF_SOURCE_DIR);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.message(), "is a folder, not a scene file");
+    }
+}
+
+TEST(SceneFile, EveryBundledSceneLoads) {
+    int count = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(
+             std::filesystem::path(STENCILREF_SOURCE_DIR) / "scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        SCOPED_TRACE(entry.path().string());
+        const Scene s = loadScene(entry.path());
+        EXPECT_FALSE(s.objects.empty());
+        ++count;
+    }
+    EXPECT_GE(count, 3);
+}
+
+TEST(SceneHash, IsFnv1a64) {
+    // Published FNV-1a 64 test vectors.
+    EXPECT_EQ(hashBytes(""), "cbf29ce484222325");
+    EXPECT_EQ(hashBytes("a"), "af63dc4c8601ec8c");
+    EXPECT_EQ(hashBytes("foobar"), "85944171f73967e8");
+}
+
+}  // namespace
+}  // namespace stencilref::scenes
