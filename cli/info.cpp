@@ -97,7 +97,7 @@ std::string summary(const scenes::Scene& scene, const json& j) {
         const scenes::Light& l = scene.lights[i];
         out += fmt::format(
             "  {}: {} {} colour {}{}\n", i,
-            l.type == scenes::LightType::Point ? "point at" : "directional towards",
+            l.type == scenes::LightType::Point ? "point at" : "directional along",
             text(l.type == scenes::LightType::Point ? l.position : l.direction), text(l.color),
             scene.shadow && scene.shadow->light == int(i) ? "  (casts shadows)" : "");
     }
