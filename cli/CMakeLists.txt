@@ -2,8 +2,10 @@
 add_executable(stencilref
     main.cpp
     info.cpp
+    raster.cpp
+    bench_raster.cpp
     util.cpp
 )
 target_link_libraries(stencilref PRIVATE
-    stencilref::scenes stencilref::core CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+    stencilref::scenes stencilref::core stencilref::raster CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
     stencilref::warnings)

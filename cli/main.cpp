@@ -25,9 +25,11 @@ int main(int argc, char** argv) {
 
     std::vector<cli::Command> commands;
     commands.push_back(cli::addInfoCommand(app));
+    commands.push_back(cli::addRasterCommand(app));
     CLI::App* bench =
         app.add_subcommand("bench", "Benchmarks that print figures measured in one process");
     bench->require_subcommand(1);
+    commands.push_back(cli::addBenchRasterCommand(*bench));
 
     try {
         app.parse(argc, argv);

@@ -1,1 +1,6 @@
-# raster tests: to come.
+# raster tests: the DepthStencilState truth table, the protections' artifacts, the drivers.
+stencilref_add_test(raster
+    depth_stencil_test.cpp
+    raster_test.cpp
+)
+target_link_libraries(raster_test PRIVATE stencilref::raster)

@@ -1,0 +1,161 @@
+// `stencilref raster SCENE.json -o OUT.exr`: the stencil rasterizer (raster/raster.h).
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "core/aov.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "raster/raster.h"
+#include "scenes/scenes.h"
+
+namespace stencilref::cli {
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
+}  // namespace
+
+Command addRasterCommand(CLI::App& app) {
+    struct Options {
+        std::string scene;
+        std::string output;
+        std::string png;
+        std::string variant = "stencil";
+        bool noMirrorStencil = false, noClipPlane = false, noCullFlip = false, noDepthReset = false,
+             noShadowStencil = false, noReceiverStencil = false, noCasterClip = false;
+        int spp = 1;
+        int threads = 0;
+        std::string json;
+        std::string dumpPasses;
+    };
+    auto o = std::make_shared<Options>();
+    CLI::App* sub = app.add_subcommand(
+        "raster",
+        "Rasterize a scene with the stencil technique on OSMesa (OpenGL 3.3 core; llvmpipe, or\n"
+        "softpipe with GALLIUM_DRIVER=softpipe): colour plus the AOVs of docs/aov.md");
+    sub->add_option("scene", o->scene, "Scene file (JSON, see scenes/README.md)")->required();
+    sub->add_option("-o,--output", o->output,
+                    "Output image: .exr keeps every AOV and the metadata, .png colour only (sRGB)")
+        ->required()
+        ->type_name("FILE");
+    sub->add_option("--png", o->png, "Also write an sRGB PNG of the colour to FILE (default: none)")
+        ->type_name("FILE");
+    sub->add_option("--variant", o->variant,
+                    "stencil: the technique complete; naive: the three stencil protections off\n"
+                    "(mirror mask, accept-once shadow, receiver confinement), the rest kept")
+        ->check(CLI::IsMember({"stencil", "naive"}))
+        ->capture_default_str();
+    sub->add_flag("--no-mirror-stencil", o->noMirrorStencil,
+                  "Draw the reflected scene without the mirror's stencil mask: the reflection is "
+                  "painted outside the mirror (default: off)");
+    sub->add_flag("--no-clip-plane", o->noClipPlane,
+                  "No clip plane at the mirror in the reflected pass: what is behind the mirror "
+                  "appears in it (default: off)");
+    sub->add_flag("--no-cull-flip", o->noCullFlip,
+                  "Keep glFrontFace(GL_CCW) in the reflected pass: the reflected objects are drawn "
+                  "inside out (default: off)");
+    sub->add_flag("--no-depth-reset", o->noDepthReset,
+                  "Do not reset depth inside the mirror: the reflection is hidden behind the "
+                  "mirror's own depth (the mirror shows only its surface) (default: off)");
+    sub->add_flag("--no-shadow-stencil", o->noShadowStencil,
+                  "No accept-once stencil bit: where flattened polygons overlap the shadow is "
+                  "blended again, darker ((1 - alpha)^layers: double blending) (default: off)");
+    sub->add_flag("--no-receiver-stencil", o->noReceiverStencil,
+                  "Do not confine shadows to the receiver's pixels: the shadow hangs off the "
+                  "receiver's edge (default: off)");
+    sub->add_flag("--no-caster-clip", o->noCasterClip,
+                  "Do not clip casters at the receiver plane: caster parts below the plane cast "
+                  "false shadows (default: off)");
+    sub->add_option("--spp", o->spp,
+                    "Samples per pixel (the same sub-pixel offsets as `trace`, averaged; AOVs from "
+                    "the centre sample)")
+        ->check(CLI::Range(1, 4096))
+        ->capture_default_str();
+    sub->add_option("--threads", o->threads,
+                    "llvmpipe threads (sets LP_NUM_THREADS before the context); 0 = one per core")
+        ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
+    sub->add_option("--json", o->json,
+                    "Also write the result as JSON to FILE ('-' = stdout; default: none)")
+        ->type_name("FILE");
+    sub->add_option("--dump-passes", o->dumpPasses,
+                    "Write the colour and the stencil (R = accept-once bit, G = receiver id / 15,\n"
+                    "B = mirror id / 7) as PNGs to DIR after every pass (default: none)")
+        ->type_name("DIR");
+
+    return {sub, [o] {
+                const std::string ext = lowerExtension(o->output);
+                if (ext != ".exr" && ext != ".png")
+                    throw Error(o->output, "the output must end in .exr or .png");
+                if (!o->png.empty() && lowerExtension(o->png) != ".png")
+                    throw Error(o->png, "--png must name a .png file");
+
+                raster::RasterConfig config;
+                config.variant =
+                    o->variant == "naive" ? raster::Variant::Naive : raster::Variant::Stencil;
+                config.protections = raster::Protections::forVariant(config.variant);
+                raster::Protections& p = config.protections;
+                if (o->noMirrorStencil) p.mirrorStencil = false;
+                if (o->noClipPlane) p.clipPlane = false;
+                if (o->noCullFlip) p.cullFlip = false;
+                if (o->noDepthReset) p.depthReset = false;
+                if (o->noShadowStencil) p.shadowStencil = false;
+                if (o->noReceiverStencil) p.receiverStencil = false;
+                if (o->noCasterClip) p.casterClip = false;
+                config.spp = o->spp;
+                config.threads = o->threads;
+                config.dumpPassesDir = o->dumpPasses;
+
+                const scenes::Scene scene = scenes::loadScene(o->scene);
+                const auto start = std::chrono::steady_clock::now();
+                raster::Rasterizer rasterizer(scene, config.threads);
+                const Image image = rasterizer.render(config);
+                const double ms = std::chrono::duration<double, std::milli>(
+                                      std::chrono::steady_clock::now() - start)
+                                      .count();
+                writeImage(image, o->output);
+                if (!o->png.empty()) writeImage(image, o->png);
+
+                std::string toggles;
+                for (const std::string& t : p.disabledNames()) toggles += " --" + t;
+                const std::string summary = fmt::format(
+                    "raster: {} -> {} ({}x{}, {}{}, spp {}, {:.0f} ms, {})", o->scene, o->output,
+                    image.width(), image.height(), raster::variantName(config.variant), toggles,
+                    config.spp, ms, rasterizer.glInfo().renderer);
+                if (o->json != "-") fmt::print("{}\n", summary);
+                if (!o->json.empty()) {
+                    nlohmann::json j;
+                    j["scene"] = o->scene;
+                    j["output"] = o->output;
+                    j["png"] = o->png.empty() ? nlohmann::json(nullptr) : nlohmann::json(o->png);
+                    j["width"] = image.width();
+                    j["height"] = image.height();
+                    j["variant"] = raster::variantName(config.variant);
+                    j["toggles"] = p.disabledNames();
+                    j["spp"] = config.spp;
+                    j["ms"] = ms;
+                    j["glRenderer"] = rasterizer.glInfo().renderer;
+                    j["glVersion"] = rasterizer.glInfo().version;
+                    j["metadata"] = image.metadata();
+                    nlohmann::json passes = nlohmann::json::array();
+                    for (const raster::PassTiming& t : rasterizer.passTimings())
+                        passes.push_back({{"name", t.name}, {"ms", t.ms}});
+                    j["passes"] = passes;
+                    writeTextOutput(o->json, j.dump(2) + "\n");
+                }
+                return 0;
+            }};
+}
+
+}  // namespace stencilref::cli

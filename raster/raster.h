@@ -1,0 +1,124 @@
+#pragma once
+/// The stencil rasterizer: the lecture's planar mirrors and planar shadows drawn with the stencil
+/// buffer on OSMesa (llvmpipe, or softpipe with GALLIUM_DRIVER=softpipe), OpenGL 3.3 core.
+///
+/// Conventions (DESIGN.md, "The contract between the two renderers"): linear RGB, row 0 of every
+/// returned image is the TOP row, pixel (x, y) samples the image point (x + ox, y + oy) for the
+/// offsets of scenes::sampleOffsets(spp). The scene's meshes are world space, so W = I and the
+/// lecture's World * Reflect * View * Projection is P * V * R here (column vectors).
+///
+/// The 8 stencil bits (one table, see kStencil* below):
+///   bits 0..2  mirror id      1..7  the mirror whose reflection this pixel shows (0: none)
+///   bits 3..6  receiver id    1..15 the receiver drawn at this pixel (direct or reflected)
+///   bit  7     accept-once    1 once a shadow has darkened this pixel
+/// A scene with more than 7 mirrors or 15 receivers is refused with a stencilref::Error.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "scenes/scenes.h"
+
+namespace stencilref::raster {
+
+/// Mask of the mirror-id bits of the stencil value.
+inline constexpr std::uint8_t kStencilMirrorMask = 0x07;
+/// Mask of the receiver-id bits (the id is shifted left by kStencilReceiverShift).
+inline constexpr std::uint8_t kStencilReceiverMask = 0x78;
+inline constexpr int kStencilReceiverShift = 3;
+/// The accept-once bit of the shadow passes.
+inline constexpr std::uint8_t kStencilAcceptOnceBit = 0x80;
+/// The most mirrors and receivers the stencil table holds.
+inline constexpr int kMaxMirrors = 7;
+inline constexpr int kMaxReceivers = 15;
+/// The most lights the shader takes.
+inline constexpr int kMaxLights = 16;
+
+/// `stencil`: the technique complete; `naive`: the three stencil protections (mirror mask,
+/// accept-once shadow stencil, receiver confinement) off, everything else kept.
+enum class Variant { Stencil, Naive };
+
+/// One switch per protection of DESIGN.md's table; true = the protection is on.
+struct Protections {
+    bool mirrorStencil = true;    ///< off: the reflection is painted outside the mirror
+    bool clipPlane = true;        ///< off: what is behind the mirror appears in it
+    bool cullFlip = true;         ///< off: the reflected objects are drawn inside out
+    bool depthReset = true;       ///< off: the reflection is hidden behind the mirror's depth
+    bool shadowStencil = true;    ///< off: overlapping shadow polygons blend twice (darker)
+    bool receiverStencil = true;  ///< off: shadows hang off the receiver's edge
+    bool casterClip = true;       ///< off: caster parts below the receiver plane cast false shadows
+
+    /// The protections a variant starts from (naive: the three stencil protections off).
+    static Protections forVariant(Variant variant);
+    /// The command-line names of the protections that are off ("no-mirror-stencil", ...),
+    /// in the order of DESIGN.md's table.
+    std::vector<std::string> disabledNames() const;
+};
+
+/// How to rasterize a frame.
+struct RasterConfig {
+    Variant variant = Variant::Stencil;
+    Protections protections;  ///< usually Protections::forVariant(variant) plus toggles
+    int spp = 1;              ///< samples per pixel (scenes::sampleOffsets), >= 1
+    /// llvmpipe threads (LP_NUM_THREADS), 0 = Mesa's default (one per core). Mesa reads it once
+    /// per process, when the first context is created: later values have no effect.
+    int threads = 0;
+    /// When not empty: colour and stencil PNGs after every pass, for debugging the technique.
+    std::filesystem::path dumpPassesDir;
+    /// Waits for the GPU after each pass so that PassTiming is meaningful (the bench).
+    bool measurePasses = false;
+    /// Only the plain scene pass: no mirrors, no shadows (the bench's baseline).
+    bool scenePassOnly = false;
+};
+
+/// The time of one pass of the last frame, in milliseconds (summed over the samples).
+struct PassTiming {
+    std::string name;
+    double ms = 0.0;
+};
+
+/// What the GL context reports about itself.
+struct GlInfo {
+    std::string renderer;     ///< GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+    std::string version;      ///< GL_VERSION, e.g. "4.5 (Core Profile) Mesa 22.3.6"
+    std::string mesaVersion;  ///< parsed from GL_VERSION, e.g. "22.3.6"
+    std::string llvmVersion;  ///< parsed from GL_RENDERER, empty for softpipe
+};
+
+/// A GL context with a scene uploaded, reusable for many frames (the bench). The scene must
+/// outlive the Rasterizer. Not thread-safe; one Rasterizer per thread at a time (OSMesa's
+/// current context is per thread). Throws stencilref::Error when the context cannot be created,
+/// the scene does not fit the stencil table, or GL reports an error.
+class Rasterizer {
+public:
+    /// Creates the OSMesa context (setting LP_NUM_THREADS first when threads > 0) and uploads
+    /// the meshes and textures.
+    explicit Rasterizer(const scenes::Scene& scene, int threads = 0);
+    ~Rasterizer();
+    Rasterizer(const Rasterizer&) = delete;
+    Rasterizer& operator=(const Rasterizer&) = delete;
+
+    /// Renders one frame: colour (linear, A = 1), the AOV channels of core/aov.h and the
+    /// EXR metadata of DESIGN.md. Row 0 is the top.
+    Image render(const RasterConfig& config);
+
+    /// The passes of the last render(), in order, with their times.
+    const std::vector<PassTiming>& passTimings() const;
+    /// The context's renderer and version strings.
+    const GlInfo& glInfo() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+/// Renders `scene` once with a fresh Rasterizer.
+Image rasterize(const scenes::Scene& scene, const RasterConfig& config);
+
+/// "stencil" or "naive".
+const char* variantName(Variant variant);
+
+}  // namespace stencilref::raster
