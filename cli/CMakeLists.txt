@@ -4,8 +4,11 @@ add_executable(stencilref
     info.cpp
     raster.cpp
     bench_raster.cpp
+    trace.cpp
+    bench_trace.cpp
+    progress.cpp
     util.cpp
 )
 target_link_libraries(stencilref PRIVATE
-    stencilref::scenes stencilref::core stencilref::raster CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+    stencilref::scenes stencilref::core stencilref::raster stencilref::raytrace CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
     stencilref::warnings)

@@ -26,10 +26,12 @@ int main(int argc, char** argv) {
     std::vector<cli::Command> commands;
     commands.push_back(cli::addInfoCommand(app));
     commands.push_back(cli::addRasterCommand(app));
+    commands.push_back(cli::addTraceCommand(app));
     CLI::App* bench =
         app.add_subcommand("bench", "Benchmarks that print figures measured in one process");
     bench->require_subcommand(1);
     commands.push_back(cli::addBenchRasterCommand(*bench));
+    commands.push_back(cli::addBenchTraceCommand(*bench));
 
     try {
         app.parse(argc, argv);

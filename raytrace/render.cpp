@@ -1,0 +1,150 @@
+// Tracer::render and Tracer::traceBare: the tile loop of detail/tile_tracer.h over the image,
+// the output channels and the metadata of docs/aov.md.
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <tbb/enumerable_thread_specific.h>
+
+#include "core/aov.h"
+#include "core/error.h"
+#include "raytrace/detail/tile_tracer.h"
+#include "raytrace/raytrace.h"
+
+namespace stencilref::raytrace {
+namespace {
+
+using namespace detail;
+
+/// The index of the centre sample (0.5, 0.5) among the offsets, or -1.
+int findCentreSample(const std::vector<glm::vec2>& offsets) {
+    for (std::size_t i = 0; i < offsets.size(); ++i)
+        if (offsets[i] == glm::vec2(0.5f)) return int(i);
+    return -1;
+}
+
+/// Runs the tile tracer over the whole image; returns the wall-clock seconds.
+template <bool kShade>
+double runTiles(const TracerState& state, const TraceConfig& config, const OutputPlanes& out,
+                TraceStats& stats, const std::function<void(float)>& progress) {
+    const scenes::Camera& camera = state.scene->camera;
+    const std::vector<glm::vec2> offsets = scenes::sampleOffsets(config.spp);
+    const CameraRays cameraRays(camera);
+    const TileTracer<kShade> tracer(state, config, offsets, findCentreSample(offsets), cameraRays,
+                                    out);
+    tbb::enumerable_thread_specific<TileScratch> scratch;
+    RayTotals rays;
+    PhaseTotals phases;
+    const int threads = resolveThreads(config.threads);
+
+    const auto start = std::chrono::steady_clock::now();
+    forEachTile(camera.width, camera.height, threads, progress, [&](int tx, int ty) {
+        RayCounts counts;
+        PhaseClock clock;
+        clock.enabled = config.timePhases;
+        tracer.traceTile(tx, ty, scratch.local(), counts, clock);
+        rays.add(counts);
+        if (clock.enabled) phases.add(clock);
+    });
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    stats.width = camera.width;
+    stats.height = camera.height;
+    stats.threads = threads;
+    stats.rays = rays.get();
+    stats.renderSeconds = seconds;
+    stats.buildSeconds = state.buildSeconds;
+    stats.embreeBytes = state.device.bytes();
+    if (config.timePhases) phases.fill(stats, seconds);
+    return seconds;
+}
+
+}  // namespace
+
+Image Tracer::render(const TraceConfig& config, TraceStats* stats) const {
+    validateConfig(config);
+    const TracerState& state = *m_impl;
+    const scenes::Scene& scene = *state.scene;
+    const scenes::Camera& camera = scene.camera;
+
+    Image image(camera.width, camera.height);
+    OutputPlanes out;
+    out.width = camera.width;
+    // Channels are added first and their planes taken afterwards (adding may reallocate).
+    const std::size_t mirror = image.addChannel(aov::kMirror);
+    const std::size_t bounces = image.addChannel(aov::kBounces);
+    const std::size_t objectId = image.addChannel(aov::kObjectId);
+    const std::size_t receiver = image.addChannel(aov::kReceiver);
+    const std::size_t shadow = image.addChannel(aov::kShadow);
+    const std::size_t layers = config.layers ? image.addChannel(aov::kShadowLayers) : 0;
+    const std::size_t z = image.addChannel(aov::kZ, kInfinity);
+    struct VirtualChannels {
+        unsigned geomID;
+        std::size_t r, g, b;
+    };
+    std::vector<VirtualChannels> virtuals;
+    if (config.virtualImages)
+        for (std::size_t i = 0; i < state.objects.size(); ++i)
+            if (state.objects[i].mirror && !state.objects[i].mesh->triangles.empty()) {
+                const int id = int(i) + 1;
+                virtuals.push_back({unsigned(i), image.addChannel(aov::virtualChannel(id, 'R')),
+                                    image.addChannel(aov::virtualChannel(id, 'G')),
+                                    image.addChannel(aov::virtualChannel(id, 'B'))});
+            }
+    out.r = image.channel(0).data();
+    out.g = image.channel(1).data();
+    out.b = image.channel(2).data();
+    out.mirror = image.channel(mirror).data();
+    out.bounces = image.channel(bounces).data();
+    out.objectId = image.channel(objectId).data();
+    out.receiver = image.channel(receiver).data();
+    out.shadow = image.channel(shadow).data();
+    out.shadowLayers = config.layers ? image.channel(layers).data() : nullptr;
+    out.z = image.channel(z).data();
+    for (const VirtualChannels& v : virtuals)
+        out.virtuals.push_back({v.geomID, image.channel(v.r).data(), image.channel(v.g).data(),
+                                image.channel(v.b).data()});
+
+    TraceStats local;
+    runTiles<true>(state, config, out, local, config.progress);
+    state.device.throwIfError("tracing");
+    if (stats) *stats = local;
+
+    auto& meta = image.metadata();
+    meta[aov::kMetaRenderer] = "raytrace";
+    meta[aov::kMetaSpp] = fmt::format("{}", config.spp);
+    meta[aov::kMetaOffsets] = formatOffsets(scenes::sampleOffsets(config.spp));
+    meta[aov::kMetaMaxDepth] = fmt::format("{}", config.maxDepth);
+    meta[aov::kMetaLayers] = config.layers ? "on" : "off";
+    meta[aov::kMetaSceneFile] = scene.path.string();
+    meta[aov::kMetaSceneHash] = scene.contentHash;
+    meta[aov::kMetaShadowAlpha] =
+        scene.shadow ? fmt::format("{:.9g}", double(scene.shadow->alpha)) : std::string("none");
+    meta[aov::kMetaToolVersion] = toolVersion();
+    meta[aov::kMetaEmbreeVersion] = embreeVersion();
+    meta[aov::kMetaCpuIsa] = cpuIsa();
+    return image;
+}
+
+TraceStats Tracer::traceBare(const TraceConfig& config) const {
+    validateConfig(config);
+    const scenes::Camera& camera = m_impl->scene->camera;
+    std::vector<float> pixels(std::size_t(camera.width) * std::size_t(camera.height), 0.0f);
+    OutputPlanes out;
+    out.width = camera.width;
+    out.bare = pixels.data();
+    TraceStats stats;
+    runTiles<false>(*m_impl, config, out, stats, {});
+    m_impl->device.throwIfError("tracing");
+    return stats;
+}
+
+Image trace(const scenes::Scene& scene, const TraceConfig& config, TraceStats* stats) {
+    validateConfig(config);
+    const Tracer tracer(scene, config.threads);
+    return tracer.render(config, stats);
+}
+
+}  // namespace stencilref::raytrace

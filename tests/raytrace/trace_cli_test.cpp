@@ -1,0 +1,119 @@
+// `stencilref trace` as a user meets it: bad arguments exit 2 with a message that names the
+// problem; a good run writes the image, its AOVs and the JSON figures.
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/aov.h"
+#include "core/image.h"
+
+namespace {
+
+struct CliRun {
+    int status = -1;
+    std::string out;  // stdout and stderr together
+};
+
+CliRun run(const std::string& arguments) {
+    const std::string command = std::string("'") + STENCILREF_CLI + "' " + arguments + " 2>&1";
+    CliRun r;
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return r;
+    std::array<char, 4096> buffer{};
+    while (std::fgets(buffer.data(), int(buffer.size()), pipe)) r.out += buffer.data();
+    const int raw = pclose(pipe);
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    return r;
+}
+
+std::filesystem::path scratch(const std::string& name) {
+    const auto dir = std::filesystem::path(STENCILREF_TEST_OUTPUT_DIR) / "trace_cli_test";
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+/// A tiny copy of the demo scene's layout (no textures), so the runs stay fast.
+std::string writeTinyScene() {
+    const auto path = scratch("tiny.json");
+    std::ofstream(path) << R"({
+  "format": 1,
+  "camera": {"eye": [0, 2.5, -6], "target": [0, 0.8, 0.5], "width": 32, "height": 24},
+  "lights": [{"type": "point", "position": [2.5, 6, -3], "color": [0.9, 0.9, 0.85]}],
+  "shadow": {"light": 0, "alpha": 0.5},
+  "objects": [
+    {"name": "ground", "mesh": {"type": "grid", "size": [10, 10], "divisions": [2, 2]},
+     "receiver": true},
+    {"name": "mirror", "mesh": {"type": "quad", "size": [4, 3]},
+     "transform": {"rotate_deg": [0, 180, 0], "translate": [0, 1.5, 3]},
+     "mirror": {"reflectance": 0.9}},
+    {"name": "crate", "mesh": {"type": "box", "size": [1, 1, 1]},
+     "transform": {"translate": [0, 0.5, 0.5]}}
+  ]
+})";
+    return path.string();
+}
+
+struct BadArguments {
+    std::string arguments;
+    std::string mentions;
+};
+
+TEST(TraceCli, BadArgumentsExitTwoWithAClearMessage) {
+    const std::string scene = writeTinyScene();
+    const std::string out = scratch("bad.exr").string();
+    const BadArguments cases[] = {
+        {scene + " -o " + out + " --spp 0", "--spp"},
+        {scene + " -o " + out + " --spp 5000", "--spp"},
+        {scene + " -o " + out + " --max-depth 65", "--max-depth"},
+        {scene + " -o " + out + " --max-depth -1", "--max-depth"},
+        {scene + " -o " + out + " --threads -2", "--threads"},
+        {scene + " -o " + out + " --spp two", "--spp"},
+        {scene + " -o " + scratch("bad.jpg").string(), ".exr or .png"},
+        {scene + " -o " + out + " --png " + scratch("x.exr").string(), ".png"},
+        {scene, "--output"},
+        {scratch("missing.json").string() + " -o " + out, "missing.json"},
+    };
+    for (const BadArguments& c : cases) {
+        const CliRun r = run("trace " + c.arguments);
+        EXPECT_EQ(r.status, 2) << c.arguments << "\n" << r.out;
+        EXPECT_EQ(r.out.rfind("stencilref: error: ", 0), 0u) << r.out;
+        EXPECT_NE(r.out.find(c.mentions), std::string::npos) << c.arguments << "\n" << r.out;
+    }
+}
+
+TEST(TraceCli, WritesTheImageWithAovsAndTheJsonFigures) {
+    const std::string scene = writeTinyScene();
+    const auto exr = scratch("tiny.exr");
+    const auto png = scratch("tiny.png");
+    const auto json = scratch("tiny-trace.json");
+    std::filesystem::remove(exr);
+    const CliRun r = run("trace " + scene + " -o " + exr.string() + " --png " + png.string() +
+                         " --layers --virtual --threads 1 --json " + json.string());
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("32x24"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("Mrays/s"), std::string::npos) << r.out;
+    const stencilref::Image image = stencilref::readImage(exr);
+    for (const char* channel :
+         {stencilref::aov::kMirror, stencilref::aov::kBounces, stencilref::aov::kObjectId,
+          stencilref::aov::kReceiver, stencilref::aov::kShadow, stencilref::aov::kShadowLayers,
+          stencilref::aov::kZ})
+        EXPECT_TRUE(image.hasChannel(channel)) << channel;
+    EXPECT_TRUE(image.hasChannel(stencilref::aov::virtualChannel(2, 'G')));
+    EXPECT_EQ(image.metadata().at(stencilref::aov::kMetaRenderer), "raytrace");
+    EXPECT_EQ(image.metadata().at(stencilref::aov::kMetaLayers), "on");
+    EXPECT_TRUE(std::filesystem::exists(png));
+    std::stringstream text;
+    text << std::ifstream(json).rdbuf();
+    EXPECT_NE(text.str().find("\"mrays_per_second\""), std::string::npos) << text.str();
+    EXPECT_NE(text.str().find("\"width\": 32"), std::string::npos) << text.str();
+}
+
+}  // namespace
