@@ -11,10 +11,8 @@ std::string formatWhat(const std::string& file, const std::string& location,
                        const std::string& message) {
     std::string what;
     for (const std::string* part : {&file, &location, &message}) {
-        if (part->empty())
-            continue;
-        if (!what.empty())
-            what += ": ";
+        if (part->empty()) continue;
+        if (!what.empty()) what += ": ";
         what += *part;
     }
     return what;

@@ -34,14 +34,12 @@ Image::Image(int width, int height) : m_width(width), m_height(height) {
 
 std::optional<std::size_t> Image::findChannel(const std::string& name) const {
     const auto it = std::find(m_names.begin(), m_names.end(), name);
-    if (it == m_names.end())
-        return std::nullopt;
+    if (it == m_names.end()) return std::nullopt;
     return std::size_t(it - m_names.begin());
 }
 
 std::size_t Image::addChannel(const std::string& name, float fill) {
-    if (const auto existing = findChannel(name))
-        return *existing;
+    if (const auto existing = findChannel(name)) return *existing;
     STENCILREF_CHECK(!name.empty());
     m_names.push_back(name);
     m_planes.emplace_back(pixelCount(), fill);
@@ -69,15 +67,13 @@ namespace {
 
 std::span<float> Image::channel(const std::string& name) {
     const auto index = findChannel(name);
-    if (!index)
-        throwNoChannel(name, m_names);
+    if (!index) throwNoChannel(name, m_names);
     return m_planes[*index];
 }
 
 std::span<const float> Image::channel(const std::string& name) const {
     const auto index = findChannel(name);
-    if (!index)
-        throwNoChannel(name, m_names);
+    if (!index) throwNoChannel(name, m_names);
     return m_planes[*index];
 }
 
@@ -87,14 +83,12 @@ std::span<const float> Image::channel(const std::string& name) const {
 float linearToSrgb(float linear) {
     // IEC 61966-2-1. Outside [0, 1] the linear segment continues below 0 and the power segment
     // above 1, so differences in over-bright colour stay visible; encoders clamp first.
-    if (linear <= 0.0031308f)
-        return 12.92f * linear;
+    if (linear <= 0.0031308f) return 12.92f * linear;
     return 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
 }
 
 float srgbToLinear(float srgb) {
-    if (srgb <= 0.04045f)
-        return srgb / 12.92f;
+    if (srgb <= 0.04045f) return srgb / 12.92f;
     return std::pow((srgb + 0.055f) / 1.055f, 2.4f);
 }
 
@@ -119,10 +113,8 @@ std::string lowerExtension(const std::filesystem::path& path) {
 
 Format formatFor(const std::filesystem::path& path) {
     const std::string ext = lowerExtension(path);
-    if (ext == ".exr")
-        return Format::Exr;
-    if (ext == ".png")
-        return Format::Png;
+    if (ext == ".exr") return Format::Exr;
+    if (ext == ".png") return Format::Png;
     if (ext.empty())
         throw Error(path.string(),
                     "no file extension to tell the image format by (supported: "
@@ -174,8 +166,7 @@ std::size_t rowsPerStrip(const Image& image, std::size_t bytesPerPixel) {
 template <typename IO>
 std::string oiioError(IO* io) {
     std::string text = io ? io->geterror() : std::string();
-    if (text.empty())
-        text = OIIO::geterror();
+    if (text.empty()) text = OIIO::geterror();
     return text.empty() ? std::string("unknown OpenImageIO error") : text;
 }
 
@@ -197,11 +188,9 @@ void writeExr(const Image& image, OIIO::ImageOutput& out, const std::string& nam
     for (const auto& [key, value] : image.metadata()) {
         // OpenImageIO drops empty string attributes when it reads a file, so an empty value
         // is not written either: what is in the file is exactly what reads back.
-        if (!value.empty())
-            spec.attribute(std::string(kMetadataPrefix) + key, value);
+        if (!value.empty()) spec.attribute(std::string(kMetadataPrefix) + key, value);
     }
-    if (!out.open(name, spec))
-        throw Error(file, "cannot write EXR: " + oiioError(&out));
+    if (!out.open(name, spec)) throw Error(file, "cannot write EXR: " + oiioError(&out));
 
     const std::size_t width = std::size_t(image.width());
     const std::size_t strip = rowsPerStrip(image, channels * sizeof(float));
@@ -223,8 +212,7 @@ void writePng(const Image& image, OIIO::ImageOutput& out, const std::string& nam
               const std::string& file) {
     OIIO::ImageSpec spec(image.width(), image.height(), 3, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");
-    if (!out.open(name, spec))
-        throw Error(file, "cannot write PNG: " + oiioError(&out));
+    if (!out.open(name, spec)) throw Error(file, "cannot write PNG: " + oiioError(&out));
 
     const std::size_t width = std::size_t(image.width());
     const std::size_t strip = rowsPerStrip(image, 3);
@@ -264,8 +252,7 @@ void writeImage(const Image& image, const std::filesystem::path& path) {
             writeExr(image, *out, temporary.path().string(), file);
         else
             writePng(image, *out, temporary.path().string(), file);
-        if (!out->close())
-            throw Error(file, "cannot finish writing: " + oiioError(out.get()));
+        if (!out->close()) throw Error(file, "cannot finish writing: " + oiioError(out.get()));
     }
     std::error_code ec;
     std::filesystem::rename(temporary.path(), path, ec);
@@ -283,8 +270,7 @@ Image readImage(const std::filesystem::path& path) {
                               ? "cannot read image: not a regular file"
                               : "cannot read image: no such file");
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
-    if (!in)
-        throw Error(file, "cannot read image: " + oiioError<OIIO::ImageInput>(nullptr));
+    if (!in) throw Error(file, "cannot read image: " + oiioError<OIIO::ImageInput>(nullptr));
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.depth > 1 || spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
         throw Error(file,
@@ -296,22 +282,19 @@ Image readImage(const std::filesystem::path& path) {
     // OpenEXR stores channels in and so does not depend on how OpenImageIO sorts them.
     const std::size_t fileChannels = std::size_t(spec.nchannels);
     std::vector<std::string> names(fileChannels);
-    for (std::size_t c = 0; c < fileChannels; ++c)
-        names[c] = spec.channel_name(int(c));
+    for (std::size_t c = 0; c < fileChannels; ++c) names[c] = spec.channel_name(int(c));
     const bool hasRgb = std::find(names.begin(), names.end(), "R") != names.end();
     std::vector<std::string> extras;
     for (const std::string& name : names) {
         const bool colour = name == "R" || name == "G" || name == "B" || name == "A";
-        if (!colour && !(name == "Y" && !hasRgb))
-            extras.push_back(name);
+        if (!colour && !(name == "Y" && !hasRgb)) extras.push_back(name);
     }
     std::sort(extras.begin(), extras.end());
     if (std::adjacent_find(extras.begin(), extras.end()) != extras.end())
         throw Error(file, "cannot read image: two channels have the same name");
 
     Image image(spec.width, spec.height);
-    for (const std::string& name : extras)
-        image.addChannel(name);
+    for (const std::string& name : extras) image.addChannel(name);
     std::vector<std::vector<std::size_t>> targets(fileChannels);
     for (std::size_t c = 0; c < fileChannels; ++c) {
         if (names[c] == "Y" && !hasRgb)

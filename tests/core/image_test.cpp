@@ -84,20 +84,17 @@ std::map<std::string, ExrAttribute> readExrHeader(const fs::path& path) {
     std::size_t at = 8;
     const auto readString = [&] {
         std::string text;
-        while (at < bytes.size() && bytes[at] != 0)
-            text += char(bytes[at++]);
+        while (at < bytes.size() && bytes[at] != 0) text += char(bytes[at++]);
         ++at;
         return text;
     };
     while (at < bytes.size()) {
         const std::string name = readString();
-        if (name.empty())
-            break;
+        if (name.empty()) break;
         ExrAttribute attribute;
         attribute.type = readString();
         std::uint32_t size = 0;
-        for (int i = 3; i >= 0; --i)
-            size = (size << 8) | bytes[at + std::size_t(i)];
+        for (int i = 3; i >= 0; --i) size = (size << 8) | bytes[at + std::size_t(i)];
         at += 4;
         attribute.value.assign(bytes.begin() + std::ptrdiff_t(at),
                                bytes.begin() + std::ptrdiff_t(at + size));
@@ -124,8 +121,7 @@ std::vector<std::pair<std::string, int>> exrChannels(const std::string& chlist) 
 /// An image whose every value is distinct, so a swapped row, column or channel shows.
 Image makeNumberedImage(int width, int height, const std::vector<std::string>& extras) {
     Image image(width, height);
-    for (const std::string& name : extras)
-        image.addChannel(name);
+    for (const std::string& name : extras) image.addChannel(name);
     for (std::size_t c = 0; c < image.channelNames().size(); ++c)
         for (int y = 0; y < height; ++y)
             for (int x = 0; x < width; ++x)
@@ -192,8 +188,7 @@ TEST(Image, NewImageIsBlackAndOpaque) {
     EXPECT_EQ(image.channelNames(), (std::vector<std::string>{"R", "G", "B", "A"}));
     for (std::size_t c = 0; c < 4; ++c) {
         ASSERT_EQ(image.channel(c).size(), 6u);
-        for (const float v : image.channel(c))
-            EXPECT_EQ(v, c == 3 ? 1.0f : 0.0f);
+        for (const float v : image.channel(c)) EXPECT_EQ(v, c == 3 ? 1.0f : 0.0f);
     }
 }
 
@@ -288,8 +283,7 @@ TEST_F(ImageFileTest, ExrRoundTripKeepsEveryValueBitExactly) {
     };
     std::size_t k = 0;
     for (std::size_t c = 0; c < image.channelNames().size(); ++c)
-        for (float& v : image.channel(c))
-            v = specials[k++ % specials.size()];
+        for (float& v : image.channel(c)) v = specials[k++ % specials.size()];
 
     const fs::path path = dir() / "specials.exr";
     writeImage(image, path);
