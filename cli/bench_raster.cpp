@@ -18,13 +18,6 @@
 namespace stencilref::cli {
 namespace {
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /// The per-pass and per-frame times of one configuration over the repetitions.
 struct Series {
     std::string name;
@@ -39,7 +32,7 @@ struct Series {
 
 Command addBenchRasterCommand(CLI::App& bench) {
     struct Options {
-        int subdivisions = 125;
+        int teapot = 125;
         int repeat = 5;
         int threads = 0;
         std::string json;
@@ -49,8 +42,8 @@ Command addBenchRasterCommand(CLI::App& bench) {
         "raster",
         "Time the rasterizer's passes on the bench scene (teapot on a receiver, mirror "
         "behind it, 1920x1080): stencil vs naive vs one plain scene pass");
-    sub->add_option("--subdivisions", o->subdivisions,
-                    "Teapot patch subdivisions (125 gives about a million triangles)")
+    sub->add_option("--teapot", o->teapot,
+                    "Teapot subdivisions per patch side (125 = about 1M triangles)")
         ->check(CLI::Range(1, 400))
         ->capture_default_str();
     sub->add_option("--repeat", o->repeat, "Timed frames per configuration (medians are printed)")
@@ -64,7 +57,7 @@ Command addBenchRasterCommand(CLI::App& bench) {
         ->type_name("FILE");
 
     return {sub, [o] {
-                const scenes::Scene scene = scenes::makeBenchScene(o->subdivisions);
+                const scenes::Scene scene = scenes::makeBenchScene(o->teapot);
                 raster::Rasterizer rasterizer(scene, o->threads);
 
                 std::vector<Series> series(3);
@@ -108,7 +101,7 @@ Command addBenchRasterCommand(CLI::App& bench) {
                 fmt::print(
                     "bench raster: teapot {} ({} triangles), {}x{}, {}, {} frames each, "
                     "medians\n",
-                    o->subdivisions, scene.triangleCount(), scene.camera.width, scene.camera.height,
+                    o->teapot, scene.triangleCount(), scene.camera.width, scene.camera.height,
                     rasterizer.glInfo().renderer, o->repeat);
                 nlohmann::json j;
                 j["triangles"] = scene.triangleCount();

@@ -21,13 +21,6 @@
 namespace stencilref::cli {
 namespace {
 
-double median(std::vector<double> values) {
-    if (values.empty()) return 0.0;
-    std::sort(values.begin(), values.end());
-    const std::size_t n = values.size();
-    return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 double mib(double bytes) { return bytes / (1024.0 * 1024.0); }
 
 /// A field of /proc/self/status in bytes (VmRSS, VmHWM = peak RSS, RssAnon, RssFile), 0 if absent.

@@ -5,6 +5,8 @@
 /// expected) and throws stencilref::Error for trouble (main prints it and exits 2).
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -28,5 +30,9 @@ void writeTextOutput(const std::string& path, const std::string& text);
 
 /// Whether stderr is a terminal (progress is shown only then).
 bool stderrIsTerminal();
+
+/// The median of `values` (the mean of the middle two for an even count); 0 when empty.
+/// Benchmarks report medians: these machines are shared and noisy.
+double median(std::vector<double> values);
 
 }  // namespace stencilref::cli

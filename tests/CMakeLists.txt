@@ -9,6 +9,7 @@ set(STENCILREF_TEST_OUTPUT_DIR "${PROJECT_BINARY_DIR}/test-output")
 function(stencilref_add_test module)
     add_executable(${module}_test ${ARGN})
     target_link_libraries(${module}_test PRIVATE GTest::gtest GTest::gtest_main stencilref::warnings)
+    target_include_directories(${module}_test PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_definitions(${module}_test PRIVATE
         STENCILREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         STENCILREF_TEST_OUTPUT_DIR="${STENCILREF_TEST_OUTPUT_DIR}"

@@ -1,9 +1,5 @@
 // The stencilref executable as a user meets it: exit codes, the one-line error format, `info`.
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -11,30 +7,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/run_cli.h"
+
 namespace {
 
-struct CliRun {
-    int status = -1;
-    std::string out;  // stdout and stderr together, in order
-};
+using stencilref::testing::CliRun;
 
-/// Runs the CLI with `arguments` (shell words) and collects its output and exit status.
-CliRun run(const std::string& arguments) {
-    const std::string command = std::string("'") + STENCILREF_CLI + "' " + arguments + " 2>&1";
-    CliRun r;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buffer{};
-    while (std::fgets(buffer.data(), int(buffer.size()), pipe)) r.out += buffer.data();
-    const int raw = pclose(pipe);
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    return r;
-}
+CliRun run(const std::string& arguments) { return stencilref::testing::runCli(arguments); }
 
 std::filesystem::path scratch(const std::string& name) {
-    const auto dir = std::filesystem::path(STENCILREF_TEST_OUTPUT_DIR) / "cli_test";
-    std::filesystem::create_directories(dir);
-    return dir / name;
+    return stencilref::testing::scratchPath("cli_test", name);
 }
 
 const std::string kScenes = std::string(STENCILREF_SOURCE_DIR) + "/scenes/";

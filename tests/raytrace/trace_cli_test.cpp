@@ -1,10 +1,6 @@
 // `stencilref trace` as a user meets it: bad arguments exit 2 with a message that names the
 // problem; a good run writes the image, its AOVs and the JSON figures.
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,30 +10,16 @@
 
 #include "core/aov.h"
 #include "core/image.h"
+#include "tests/support/run_cli.h"
 
 namespace {
 
-struct CliRun {
-    int status = -1;
-    std::string out;  // stdout and stderr together
-};
+using stencilref::testing::CliRun;
 
-CliRun run(const std::string& arguments) {
-    const std::string command = std::string("'") + STENCILREF_CLI + "' " + arguments + " 2>&1";
-    CliRun r;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buffer{};
-    while (std::fgets(buffer.data(), int(buffer.size()), pipe)) r.out += buffer.data();
-    const int raw = pclose(pipe);
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    return r;
-}
+CliRun run(const std::string& arguments) { return stencilref::testing::runCli(arguments); }
 
 std::filesystem::path scratch(const std::string& name) {
-    const auto dir = std::filesystem::path(STENCILREF_TEST_OUTPUT_DIR) / "trace_cli_test";
-    std::filesystem::create_directories(dir);
-    return dir / name;
+    return stencilref::testing::scratchPath("trace_cli_test", name);
 }
 
 /// A tiny copy of the demo scene's layout (no textures), so the runs stay fast.
