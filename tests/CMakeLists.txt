@@ -25,3 +25,11 @@ add_subdirectory(scenes)
 add_subdirectory(raytrace)
 add_subdirectory(raster)
 add_subdirectory(cli)
+
+# End to end, through the example program: on the lecture's demo the stencil rasterizer and the
+# one-level ray-traced reference agree on every pixel within 3/255 (sRGB).
+add_test(NAME Example.StencilRasterMatchesRayTracedDemo
+         COMMAND render_both "${PROJECT_SOURCE_DIR}/scenes/demo.json")
+set_tests_properties(Example.StencilRasterMatchesRayTracedDemo PROPERTIES
+    LABELS examples
+    PASS_REGULAR_EXPRESSION ": 0 of 307200 pixels differ by more than 3/255")

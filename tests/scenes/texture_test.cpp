@@ -1,6 +1,7 @@
 // Texture sampling follows GL's rules, written out here by hand for a 2 × 2 and a 4 × 1 texture.
 
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -94,6 +95,20 @@ TEST(TextureLoading, MissingFileNamesTheFile) {
     } catch (const Error& e) {
         EXPECT_EQ(e.file(), "no/such/texture.png");
         EXPECT_NE(e.message().find("does not exist"), std::string::npos) << e.what();
+    }
+}
+
+TEST(TextureLoading, MalformedFileNamesTheFile) {
+    const auto dir = std::filesystem::path(STENCILREF_TEST_OUTPUT_DIR) / "texture_test";
+    std::filesystem::create_directories(dir);
+    const auto path = dir / "garbage.png";
+    std::ofstream(path, std::ios::binary) << "\x89PNG\r\n\x1a\nthis is not a PNG stream";
+    try {
+        loadTexture(path);
+        FAIL() << "expected an error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), path.string());
+        EXPECT_EQ(e.message().rfind("cannot read texture", 0), 0u) << e.what();
     }
 }
 
