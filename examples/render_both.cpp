@@ -2,7 +2,7 @@
 // truth, then count the pixels where they differ. (The compare/ module, when it lands, replaces
 // the hand-written loop at the end with compare() and its diagnosis.)
 //
-//   render_both SCENE.json [OUT_PREFIX]     e.g. render_both scenes/demo.json /tmp/demo
+//   render_both SCENE.json [OUT_PREFIX]     e.g. render_both scenes/demo.json out/demo
 
 #include <algorithm>
 #include <cmath>
