@@ -59,7 +59,9 @@ struct Path {
     int depth;         ///< reflections performed
 };
 
-/// AOVs of one pixel's centre sample.
+/// AOVs of one pixel's centre sample. The renderer keeps them as planes (TileScratch::aov);
+/// traceBare still resets an array of these per tile, as it always has, so that its work does
+/// not change.
 struct PixelAovs {
     float mirror = 0.0f;
     float bounces = 0.0f;
@@ -68,6 +70,18 @@ struct PixelAovs {
     float shadow = 0.0f;
     float shadowLayers = 0.0f;
     float z = kInfinity;
+};
+
+/// The renderer's per-tile AOV planes (TileScratch::aov), in output-plane order after R, G, B.
+enum AovPlane {
+    kAovMirror,
+    kAovBounces,
+    kAovObjectId,
+    kAovReceiver,
+    kAovShadow,
+    kAovShadowLayers,
+    kAovZ,
+    kAovCount
 };
 
 /// A queued shadow ray: which pixel it darkens and the colour it weighs.
@@ -82,6 +96,7 @@ struct TileScratch {
     Path paths[kTilePixels];
     Path nextPaths[kTilePixels];
     RTCRayHit rayhits[kTilePixels];
+    glm::vec3 lit[kTilePixels];  ///< the renderer's shade() of each hit of rayhits
     RTCRay shadowRays[kTilePixels];
     RTCRayHit shadowRayhits[kTilePixels];
     unsigned sourceGeomID[kTilePixels];
@@ -91,6 +106,10 @@ struct TileScratch {
     glm::vec3 colourSum[kTilePixels];
     PixelAovs aovs[kTilePixels];
     bool aovPath[kTilePixels];
+    // The renderer's sums and AOVs as planes (pixel index as above), so that a tile row of a
+    // plane is 8 consecutive floats, ready for the image.
+    alignas(64) float colourPlanes[3][kTilePixels];
+    alignas(64) float aov[kAovCount][kTilePixels];
 };
 
 /// The image planes a tile writes (null where not wanted). Row 0 at the top.
@@ -130,7 +149,8 @@ public:
           m_aovSample(aovSample),
           m_camera(camera),
           m_out(out),
-          m_rtcScene(state.rtcScene->get()) {}
+          m_rtcScene(state.rtcScene->get()),
+          m_shadeObjects(makeShadeObjects(state)) {}
 
     /// Renders tile (tx, ty) with `scratch`; adds its rays to `rays` and its time to `clock`.
     void traceTile(int tx, int ty, TileScratch& scratch, RayCounts& rays, PhaseClock& clock) const {
@@ -139,9 +159,18 @@ public:
         const int w = std::min(kTileSize, m_scene.camera.width - x0);
         const int h = std::min(kTileSize, m_scene.camera.height - y0);
         const int spp = int(m_offsets.size());
-        for (int i = 0; i < kTilePixels; ++i) {
-            scratch.colourSum[i] = glm::vec3(0.0f);
-            scratch.aovs[i] = PixelAovs{};
+        if constexpr (kShade) {
+            for (int c = 0; c < 3; ++c)
+                for (int i = 0; i < kTilePixels; ++i) scratch.colourPlanes[c][i] = 0.0f;
+            for (int a = 0; a < kAovCount; ++a) {
+                const float initial = a == kAovZ ? kInfinity : 0.0f;  // PixelAovs' defaults
+                for (int i = 0; i < kTilePixels; ++i) scratch.aov[a][i] = initial;
+            }
+        } else {
+            for (int i = 0; i < kTilePixels; ++i) {
+                scratch.colourSum[i] = glm::vec3(0.0f);
+                scratch.aovs[i] = PixelAovs{};
+            }
         }
 
         // The samples, then (only if no sample is the centre) the centre for the AOVs alone.
@@ -157,45 +186,22 @@ public:
             }
             const int n = makeCameraPaths(scratch, x0, y0, w, h, offset, nullptr);
             tracePaths(scratch, n, m_config.maxDepth, RTC_INVALID_GEOMETRY_ID, false, rays, clock);
-            if (colourSample)
-                for (int i = 0; i < kTilePixels; ++i)
-                    scratch.colourSum[i] += scratch.sampleColour[i];
+            if (colourSample) {
+                if constexpr (kShade) {
+                    for (int i = 0; i < kTilePixels; ++i) {
+                        scratch.colourPlanes[0][i] += scratch.sampleColour[i].r;
+                        scratch.colourPlanes[1][i] += scratch.sampleColour[i].g;
+                        scratch.colourPlanes[2][i] += scratch.sampleColour[i].b;
+                    }
+                } else {
+                    for (int i = 0; i < kTilePixels; ++i)
+                        scratch.colourSum[i] += scratch.sampleColour[i];
+                }
+            }
         }
 
         if constexpr (kShade) {
-            const float inverseSpp = 1.0f / float(spp);
-            for (int row = 0; row < h; ++row) {
-                const std::size_t first = rowStart(x0, y0 + row);
-                float r[kTileSize], g[kTileSize], b[kTileSize], mirror[kTileSize],
-                    bounces[kTileSize], objectId[kTileSize], receiver[kTileSize], shadow[kTileSize],
-                    layers[kTileSize], z[kTileSize];
-                for (int col = 0; col < w; ++col) {
-                    const int i = row * w + col;
-                    const glm::vec3 c = scratch.colourSum[i] * inverseSpp;
-                    r[col] = c.r;
-                    g[col] = c.g;
-                    b[col] = c.b;
-                    const PixelAovs& a = scratch.aovs[i];
-                    mirror[col] = a.mirror;
-                    bounces[col] = a.bounces;
-                    objectId[col] = a.objectId;
-                    receiver[col] = a.receiver;
-                    shadow[col] = a.shadow;
-                    layers[col] = a.shadowLayers;
-                    z[col] = a.z;
-                }
-                writeRow(m_out.r + first, r, w);
-                writeRow(m_out.g + first, g, w);
-                writeRow(m_out.b + first, b, w);
-                writeRow(m_out.mirror + first, mirror, w);
-                writeRow(m_out.bounces + first, bounces, w);
-                writeRow(m_out.objectId + first, objectId, w);
-                writeRow(m_out.receiver + first, receiver, w);
-                writeRow(m_out.shadow + first, shadow, w);
-                if (m_out.shadowLayers) writeRow(m_out.shadowLayers + first, layers, w);
-                writeRow(m_out.z + first, z, w);
-            }
-            _mm_sfence();  // the streaming stores are visible before the tile counts as done
+            writeTile(scratch, x0, y0, w, h, 1.0f / float(spp));
         } else {
             for (int row = 0; row < h; ++row) {
                 const std::size_t first = rowStart(x0, y0 + row);
@@ -235,17 +241,29 @@ public:
     }
 
 private:
-    /// Writes one tile row of a plane. Full aligned rows use streaming stores: the image
-    /// (11 planes, 88 MiB at 1920 x 1080) is written once and never read back while rendering,
-    /// so it should not evict the BVH and the meshes from the caches.
-    static void writeRow(float* dst, const float* values, int w) {
-        if (w == kTileSize && (reinterpret_cast<std::uintptr_t>(dst) & 15u) == 0) {
-            static_assert(kTileSize == 8);
-            _mm_stream_ps(dst, _mm_loadu_ps(values));
-            _mm_stream_ps(dst + 4, _mm_loadu_ps(values + 4));
-            return;
+    /// Writes a tile's colour (the sums times `inverseSpp`) and AOVs into the image planes.
+    /// Ordinary stores: measured faster here than streaming stores, whether of the tile's
+    /// 32-byte rows (half a cache line each) or combined across tiles into whole lines.
+    void writeTile(const TileScratch& scratch, int x0, int y0, int w, int h,
+                   float inverseSpp) const {
+        float* const colour[3] = {m_out.r, m_out.g, m_out.b};
+        for (int c = 0; c < 3; ++c)
+            for (int row = 0; row < h; ++row) {
+                float* dst = colour[c] + rowStart(x0, y0 + row);
+                const float* src = &scratch.colourPlanes[c][row * w];
+                for (int col = 0; col < w; ++col) dst[col] = src[col] * inverseSpp;
+            }
+        float* const aovs[kAovCount] = {m_out.mirror,   m_out.bounces, m_out.objectId,
+                                        m_out.receiver, m_out.shadow,  m_out.shadowLayers,
+                                        m_out.z};
+        for (int a = 0; a < kAovCount; ++a) {
+            if (!aovs[a]) continue;  // shadowLayers without TraceConfig::layers
+            for (int row = 0; row < h; ++row) {
+                float* dst = aovs[a] + rowStart(x0, y0 + row);
+                const float* src = &scratch.aov[a][row * w];
+                for (int col = 0; col < w; ++col) dst[col] = src[col];
+            }
         }
-        for (int col = 0; col < w; ++col) dst[col] = values[col];
     }
 
     /// Index of image pixel (x, y) in the output planes (row 0 at the top).
@@ -297,32 +315,93 @@ private:
         return n;
     }
 
-    /// Starts loading the triangles and then the vertex normals and uvs of the stream's hits.
-    /// On a mesh of a million triangles nearly every ray of a tile hits another triangle, and
-    /// shading them one after another would wait for each cache miss in turn.
-    void prefetchShadingData(const RTCRayHit* rayhits, int n) const {
+    /// Fills scratch.lit[i] = shade(...) for every hit of the stream, bit for bit: hits on
+    /// objects with vertex normals and no texture (nearly all of them) four at a time, the
+    /// same operations in the same order as shade() on SSE lanes (IEEE single precision, no
+    /// contraction, so each lane rounds exactly as the scalar code), the others one by one.
+    void shadeHits(TileScratch& scratch, const Path* paths, int n) const {
+        int fast[kTilePixels];
+        int fastCount = 0;
         for (int i = 0; i < n; ++i) {
-            const unsigned geomID = rayhits[i].hit.geomID;
-            if (geomID == RTC_INVALID_GEOMETRY_ID) continue;
-            __builtin_prefetch(&m_state.objects[geomID].mesh->triangles[rayhits[i].hit.primID]);
-        }
-        for (int i = 0; i < n; ++i) {
-            const unsigned geomID = rayhits[i].hit.geomID;
-            if (geomID == RTC_INVALID_GEOMETRY_ID) continue;
-            const ObjectInfo& object = m_state.objects[geomID];
-            const scenes::Mesh& mesh = *object.mesh;
-            const glm::uvec3 tri = mesh.triangles[rayhits[i].hit.primID];
-            if (mesh.normals.size() == mesh.positions.size()) {
-                __builtin_prefetch(&mesh.normals[tri.x]);
-                __builtin_prefetch(&mesh.normals[tri.y]);
-                __builtin_prefetch(&mesh.normals[tri.z]);
-            }
-            if (object.material->texture && mesh.uvs.size() == mesh.positions.size()) {
-                __builtin_prefetch(&mesh.uvs[tri.x]);
-                __builtin_prefetch(&mesh.uvs[tri.y]);
-                __builtin_prefetch(&mesh.uvs[tri.z]);
+            const RTCRayHit& rh = scratch.rayhits[i];
+            if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+            if (m_shadeObjects[rh.hit.geomID].simd) {
+                fast[fastCount++] = i;
+            } else {
+                const Path& p = paths[i];
+                scratch.lit[i] = shade(m_state.objects[rh.hit.geomID], rh.hit.primID, rh.hit.u,
+                                       rh.hit.v, p.org + rh.ray.tfar * p.dir);
             }
         }
+        const __m128 one = _mm_set1_ps(1.0f);
+        const __m128 zero = _mm_setzero_ps();
+        for (int first = 0; first < fastCount; first += 4) {
+            int lane[4];
+            for (int k = 0; k < 4; ++k) lane[k] = fast[std::min(first + k, fastCount - 1)];
+            // Gather: interpolation inputs, hit point, albedo of each lane.
+            glm::vec3 n0[4], n1[4], n2[4], hitPoint[4], albedo[4];
+            float u[4], v[4];
+            for (int k = 0; k < 4; ++k) {
+                const RTCRayHit& rh = scratch.rayhits[lane[k]];
+                const ShadeObject& object = m_shadeObjects[rh.hit.geomID];
+                const glm::uvec3 tri = object.triangles[rh.hit.primID];
+                n0[k] = object.normals[tri.x];
+                n1[k] = object.normals[tri.y];
+                n2[k] = object.normals[tri.z];
+                const Path& path = paths[lane[k]];
+                hitPoint[k] = path.org + rh.ray.tfar * path.dir;
+                albedo[k] = object.albedo;
+                u[k] = rh.hit.u;
+                v[k] = rh.hit.v;
+            }
+            const __m128 vu = _mm_setr_ps(u[0], u[1], u[2], u[3]);
+            const __m128 vv = _mm_setr_ps(v[0], v[1], v[2], v[3]);
+            // interpolate(): (1 - u - v) * n0 + u * n1 + v * n2, left to right.
+            const __m128 w = _mm_sub_ps(_mm_sub_ps(one, vu), vv);
+            __m128 nrm[3];
+            for (int d = 0; d < 3; ++d)
+                nrm[d] = _mm_add_ps(
+                    _mm_add_ps(_mm_mul_ps(w, lanes(n0, d)), _mm_mul_ps(vu, lanes(n1, d))),
+                    _mm_mul_ps(vv, lanes(n2, d)));
+            // glm::normalize: v * (1 / sqrt(dot(v, v))), dot = x*x + y*y + z*z left to right.
+            const __m128 inverseLength = _mm_div_ps(one, _mm_sqrt_ps(dot3(nrm, nrm)));
+            for (int d = 0; d < 3; ++d) nrm[d] = _mm_mul_ps(nrm[d], inverseLength);
+            __m128 p[3];
+            for (int d = 0; d < 3; ++d) p[d] = lanes(hitPoint, d);
+            __m128 light[3];
+            for (int d = 0; d < 3; ++d) light[d] = _mm_set1_ps(m_scene.ambient[d]);
+            for (const LightTerm& l : m_lights) {
+                __m128 toLight[3];
+                if (l.point) {
+                    for (int d = 0; d < 3; ++d)
+                        toLight[d] = _mm_sub_ps(_mm_set1_ps(l.vector[d]), p[d]);
+                    const __m128 inverse = _mm_div_ps(one, _mm_sqrt_ps(dot3(toLight, toLight)));
+                    for (int d = 0; d < 3; ++d) toLight[d] = _mm_mul_ps(toLight[d], inverse);
+                } else {
+                    for (int d = 0; d < 3; ++d) toLight[d] = _mm_set1_ps(l.vector[d]);
+                }
+                // std::max(0, x) = 0 < x ? x : 0, as maxps(x, 0) (NaN and -0 give +0 alike).
+                const __m128 cosine = _mm_max_ps(dot3(nrm, toLight), zero);
+                for (int d = 0; d < 3; ++d)
+                    light[d] = _mm_add_ps(light[d], _mm_mul_ps(_mm_set1_ps(l.color[d]), cosine));
+            }
+            float out[3][4];
+            for (int d = 0; d < 3; ++d)
+                _mm_storeu_ps(out[d], _mm_mul_ps(lanes(albedo, d), light[d]));
+            for (int k = 0; k < 4 && first + k < fastCount; ++k)
+                scratch.lit[lane[k]] = glm::vec3(out[0][k], out[1][k], out[2][k]);
+        }
+    }
+
+    /// Component d of four vectors as the lanes of one register.
+    static __m128 lanes(const glm::vec3 (&v)[4], int d) {
+        return _mm_setr_ps(v[0][d], v[1][d], v[2][d], v[3][d]);
+    }
+
+    /// a.x * b.x + a.y * b.y + a.z * b.z, left to right (glm::dot's order), per lane.
+    static __m128 dot3(const __m128 (&a)[3], const __m128 (&b)[3]) {
+        return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], b[0]), _mm_mul_ps(a[1], b[1])),
+                          _mm_mul_ps(a[2], b[2]));
     }
 
     /// The lit colour of a surface point (no shadow): albedo(uv) · (ambient + Σ colour·max(0,
@@ -379,7 +458,7 @@ private:
             else
                 rays.primary += std::uint64_t(n);
 
-            if constexpr (kShade) prefetchShadingData(scratch.rayhits, n);
+            if constexpr (kShade) shadeHits(scratch, paths, n);
 
             int nextCount = 0;
             int shadowCount = 0;
@@ -390,7 +469,7 @@ private:
                 if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
                     if constexpr (kShade) {
                         scratch.sampleColour[p.pixel] += p.throughput * m_scene.background;
-                        if (aov) finishBackground(scratch.aovs[p.pixel], p.depth);
+                        if (aov) finishBackground(scratch, p.pixel, p.depth);
                     } else {
                         scratch.sampleColour[p.pixel].x = 0.0f;  // the bare loop's pixel write
                     }
@@ -401,9 +480,9 @@ private:
                 const glm::vec3 hitPoint = p.org + t * p.dir;
                 glm::vec3 lit(0.0f);
                 if constexpr (kShade) {
-                    lit = shade(object, rh.hit.primID, rh.hit.u, rh.hit.v, hitPoint);
+                    lit = scratch.lit[i];
                     if (aov && p.depth == 0)
-                        scratch.aovs[p.pixel].mirror = object.mirror ? 1.0f : 0.0f;
+                        scratch.aov[kAovMirror][p.pixel] = object.mirror ? 1.0f : 0.0f;
                 }
                 if (object.mirror && p.depth < maxDepth) {
                     Path& q = next[nextCount];
@@ -422,7 +501,7 @@ private:
                     if (segment.empty()) {  // the far plane ends the path at the mirror
                         if constexpr (kShade) {
                             scratch.sampleColour[p.pixel] += q.throughput * m_scene.background;
-                            if (aov) finishBackground(scratch.aovs[p.pixel], q.depth);
+                            if (aov) finishBackground(scratch, p.pixel, q.depth);
                         }
                         continue;
                     }
@@ -434,11 +513,10 @@ private:
                 // The final surface of this path.
                 if constexpr (kShade) {
                     if (aov) {
-                        PixelAovs& a = scratch.aovs[p.pixel];
-                        a.bounces = float(p.depth);
-                        a.objectId = float(rh.hit.geomID + 1);
-                        a.receiver = object.receiver ? 1.0f : 0.0f;
-                        a.z = (p.length + t) * p.cosPrimary;
+                        scratch.aov[kAovBounces][p.pixel] = float(p.depth);
+                        scratch.aov[kAovObjectId][p.pixel] = float(rh.hit.geomID + 1);
+                        scratch.aov[kAovReceiver][p.pixel] = object.receiver ? 1.0f : 0.0f;
+                        scratch.aov[kAovZ][p.pixel] = (p.length + t) * p.cosPrimary;
                     }
                 }
                 if (object.shadowTested) {
@@ -506,8 +584,8 @@ private:
                 scratch.sampleColour[pending.pixel] +=
                     occluded ? (1.0f - m_state.shadowAlpha) * pending.weighted : pending.weighted;
                 if (pending.aov) {
-                    scratch.aovs[pending.pixel].shadow = occluded ? 1.0f : 0.0f;
-                    scratch.aovs[pending.pixel].shadowLayers = float(layers);
+                    scratch.aov[kAovShadow][pending.pixel] = occluded ? 1.0f : 0.0f;
+                    scratch.aov[kAovShadowLayers][pending.pixel] = float(layers);
                 }
             } else {
                 scratch.sampleColour[pending.pixel].x = occluded ? 1.0f : 0.0f;
@@ -515,13 +593,13 @@ private:
         }
     }
 
-    static void finishBackground(PixelAovs& a, int depth) {
-        a.bounces = float(depth);
-        a.objectId = 0.0f;
-        a.receiver = 0.0f;
-        a.shadow = 0.0f;
-        a.shadowLayers = 0.0f;
-        a.z = kInfinity;
+    static void finishBackground(TileScratch& scratch, int pixel, int depth) {
+        scratch.aov[kAovBounces][pixel] = float(depth);
+        scratch.aov[kAovObjectId][pixel] = 0.0f;
+        scratch.aov[kAovReceiver][pixel] = 0.0f;
+        scratch.aov[kAovShadow][pixel] = 0.0f;
+        scratch.aov[kAovShadowLayers][pixel] = 0.0f;
+        scratch.aov[kAovZ][pixel] = kInfinity;
     }
 
     /// A light as shade() reads it: a point light's position or a directional light's -direction.
@@ -530,6 +608,25 @@ private:
         glm::vec3 vector;
         glm::vec3 color;
     };
+
+    /// What shadeHits reads of an object, by geometry id.
+    struct ShadeObject {
+        bool simd;  ///< vertex normals and no texture: shaded four at a time
+        const glm::uvec3* triangles;
+        const glm::vec3* normals;
+        glm::vec3 albedo;
+    };
+
+    static std::vector<ShadeObject> makeShadeObjects(const TracerState& state) {
+        std::vector<ShadeObject> objects;
+        for (const ObjectInfo& o : state.objects) {
+            const scenes::Mesh& mesh = *o.mesh;
+            const bool simd = mesh.normals.size() == mesh.positions.size() && !o.material->texture;
+            objects.push_back(
+                {simd, mesh.triangles.data(), mesh.normals.data(), o.material->albedo});
+        }
+        return objects;
+    }
 
     static std::vector<LightTerm> makeLightTerms(const scenes::Scene& scene) {
         std::vector<LightTerm> terms;
@@ -549,6 +646,7 @@ private:
     const CameraRays& m_camera;
     const OutputPlanes& m_out;
     RTCScene m_rtcScene;
+    std::vector<ShadeObject> m_shadeObjects;
 };
 
 }  // namespace stencilref::raytrace::detail
