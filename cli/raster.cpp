@@ -1,5 +1,6 @@
 // `stencilref raster SCENE.json -o OUT.exr`: the stencil rasterizer (raster/raster.h).
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -32,8 +33,7 @@ Command addRasterCommand(CLI::App& app) {
         std::string output;
         std::string png;
         std::string variant = "stencil";
-        bool noMirrorStencil = false, noClipPlane = false, noCullFlip = false, noDepthReset = false,
-             noShadowStencil = false, noReceiverStencil = false, noCasterClip = false;
+        std::array<bool, 7> off{};  ///< per row of raster::protectionTable(): its toggle given
         int spp = 1;
         int threads = 0;
         std::string json;
@@ -56,27 +56,11 @@ Command addRasterCommand(CLI::App& app) {
                     "(mirror mask, accept-once shadow, receiver confinement), the rest kept")
         ->check(CLI::IsMember({"stencil", "naive"}))
         ->capture_default_str();
-    sub->add_flag("--no-mirror-stencil", o->noMirrorStencil,
-                  "Draw the reflected scene without the mirror's stencil mask: the reflection is "
-                  "painted outside the mirror (default: off)");
-    sub->add_flag("--no-clip-plane", o->noClipPlane,
-                  "No clip plane at the mirror in the reflected pass: what is behind the mirror "
-                  "appears in it (default: off)");
-    sub->add_flag("--no-cull-flip", o->noCullFlip,
-                  "Keep glFrontFace(GL_CCW) in the reflected pass: the reflected objects are drawn "
-                  "inside out (default: off)");
-    sub->add_flag("--no-depth-reset", o->noDepthReset,
-                  "Do not reset depth inside the mirror: the reflection is hidden behind the "
-                  "mirror's own depth (the mirror shows only its surface) (default: off)");
-    sub->add_flag("--no-shadow-stencil", o->noShadowStencil,
-                  "No accept-once stencil bit: where flattened polygons overlap the shadow is "
-                  "blended again, darker ((1 - alpha)^layers: double blending) (default: off)");
-    sub->add_flag("--no-receiver-stencil", o->noReceiverStencil,
-                  "Do not confine shadows to the receiver's pixels: the shadow hangs off the "
-                  "receiver's edge (default: off)");
-    sub->add_flag("--no-caster-clip", o->noCasterClip,
-                  "Do not clip casters at the receiver plane: caster parts below the plane cast "
-                  "false shadows (default: off)");
+    const auto protections = raster::protectionTable();
+    STENCILREF_CHECK_EQ(protections.size(), o->off.size());
+    for (std::size_t k = 0; k < protections.size(); ++k)
+        sub->add_flag(std::string("--") + protections[k].toggle, o->off[k],
+                      std::string(protections[k].withoutIt) + " (default: off)");
     sub->add_option("--spp", o->spp,
                     "Samples per pixel (the same sub-pixel offsets as `trace`, averaged; AOVs from "
                     "the centre sample)")
@@ -94,7 +78,7 @@ Command addRasterCommand(CLI::App& app) {
                     "B = mirror id / 7) as PNGs to DIR after every pass (default: none)")
         ->type_name("DIR");
 
-    return {sub, [o] {
+    return {sub, [o, protections] {
                 const std::string ext = lowerExtension(o->output);
                 if (ext != ".exr" && ext != ".png")
                     throw Error(o->output, "the output must end in .exr or .png");
@@ -105,14 +89,8 @@ Command addRasterCommand(CLI::App& app) {
                 config.variant =
                     o->variant == "naive" ? raster::Variant::Naive : raster::Variant::Stencil;
                 config.protections = raster::Protections::forVariant(config.variant);
-                raster::Protections& p = config.protections;
-                if (o->noMirrorStencil) p.mirrorStencil = false;
-                if (o->noClipPlane) p.clipPlane = false;
-                if (o->noCullFlip) p.cullFlip = false;
-                if (o->noDepthReset) p.depthReset = false;
-                if (o->noShadowStencil) p.shadowStencil = false;
-                if (o->noReceiverStencil) p.receiverStencil = false;
-                if (o->noCasterClip) p.casterClip = false;
+                for (std::size_t k = 0; k < o->off.size(); ++k)
+                    if (o->off[k]) config.protections.*(protections[k].flag) = false;
                 config.spp = o->spp;
                 config.threads = o->threads;
                 config.dumpPassesDir = o->dumpPasses;
@@ -128,7 +106,8 @@ Command addRasterCommand(CLI::App& app) {
                 if (!o->png.empty()) writeImage(image, o->png);
 
                 std::string toggles;
-                for (const std::string& t : p.disabledNames()) toggles += " --" + t;
+                for (const std::string& t : config.protections.disabledNames())
+                    toggles += " --" + t;
                 const std::string summary = fmt::format(
                     "raster: {} -> {} ({}x{}, {}{}, spp {}, {:.0f} ms, {})", o->scene, o->output,
                     image.width(), image.height(), raster::variantName(config.variant), toggles,
@@ -142,7 +121,7 @@ Command addRasterCommand(CLI::App& app) {
                     j["width"] = image.width();
                     j["height"] = image.height();
                     j["variant"] = raster::variantName(config.variant);
-                    j["toggles"] = p.disabledNames();
+                    j["toggles"] = config.protections.disabledNames();
                     j["spp"] = config.spp;
                     j["ms"] = ms;
                     j["glRenderer"] = rasterizer.glInfo().renderer;

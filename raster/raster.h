@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,18 @@ struct Protections {
     /// in the order of DESIGN.md's table.
     std::vector<std::string> disabledNames() const;
 };
+
+/// One row of DESIGN.md's protection table: the toggle that turns it off, what the user sees
+/// without it, and its switch in Protections. The CLI's flags and the metadata come from here.
+struct ProtectionInfo {
+    const char* toggle;       ///< "no-mirror-stencil", ...
+    const char* withoutIt;    ///< the artifact, for --help
+    bool Protections::*flag;  ///< &Protections::mirrorStencil, ...
+    bool stencil;             ///< one of the three stencil protections `naive` turns off
+};
+
+/// The seven protections in the order of DESIGN.md's table.
+std::span<const ProtectionInfo> protectionTable();
 
 /// How to rasterize a frame.
 struct RasterConfig {
