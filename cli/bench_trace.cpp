@@ -137,7 +137,7 @@ Command addBenchTraceCommand(CLI::App& bench) {
                     "Built-in scene: teapot subdivisions per patch side (125 = about 1M triangles)")
         ->capture_default_str()
         ->check(CLI::Range(1, 400));
-    sub->add_option("--repetitions", options->repetitions, "Runs per figure (medians are printed)")
+    sub->add_option("--repeat", options->repetitions, "Runs per figure (medians are printed)")
         ->capture_default_str()
         ->check(CLI::Range(1, 100));
     sub->add_option("--json", options->json,

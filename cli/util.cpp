@@ -3,12 +3,10 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <fstream>
 #include <iostream>
 
 #include "cli/commands.h"
-#include "core/error.h"
+#include "core/atomic_file.h"
 
 namespace stencilref::cli {
 
@@ -18,28 +16,7 @@ void writeTextOutput(const std::string& path, const std::string& text) {
         std::cout.flush();
         return;
     }
-    // Written beside the target and renamed, so a reader never sees half a file.
-    const std::filesystem::path target(path);
-    std::filesystem::path temporary = target;
-    temporary += fmt::format(".tmp-{}", ::getpid());
-    {
-        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(path, "cannot open the file for writing");
-        out << text;
-        out.close();
-        if (!out) {
-            std::error_code ignored;
-            std::filesystem::remove(temporary, ignored);
-            throw Error(path, "cannot write the file");
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(temporary, target, ec);
-    if (ec) {
-        std::error_code ignored;
-        std::filesystem::remove(temporary, ignored);
-        throw Error(path, "cannot rename the finished file into place: " + ec.message());
-    }
+    writeFileAtomically(path, text);
 }
 
 bool stderrIsTerminal() { return ::isatty(STDERR_FILENO) == 1; }

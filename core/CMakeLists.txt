@@ -1,6 +1,7 @@
 # core: what every module shares — the Image type and its I/O, the Error type, the AOV contract.
 add_library(stencilref_core
     aov.cpp
+    atomic_file.cpp
     error.cpp
     image.cpp
 )

@@ -1,7 +1,6 @@
 #include "core/image.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -15,6 +14,7 @@
 #include <fmt/ranges.h>
 #include <unistd.h>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace stencilref {
@@ -123,39 +123,6 @@ Format formatFor(const std::filesystem::path& path) {
                 fmt::format("unsupported image format '{}' (supported: .exr, .png)", ext));
 }
 
-/// ".name.tmp-<pid>-<n>.ext" beside `path`: hidden, unique within and across processes, and
-/// ending in the real extension because OpenImageIO picks the writer by it.
-std::filesystem::path temporaryPathFor(const std::filesystem::path& path) {
-    // The one piece of process-wide state: a counter, so two threads writing the same name
-    // never share a temporary file.
-    static std::atomic<unsigned long> counter{0};
-    const unsigned long n = counter.fetch_add(1, std::memory_order_relaxed);
-    const std::string name =
-        fmt::format(".{}.tmp-{}-{}{}", path.stem().string(), static_cast<long>(::getpid()), n,
-                    path.extension().string());
-    return path.parent_path() / name;
-}
-
-/// Removes the temporary file unless the write was committed (renamed into place).
-class TemporaryFile {
-public:
-    explicit TemporaryFile(std::filesystem::path path) : m_path(std::move(path)) {}
-    TemporaryFile(const TemporaryFile&) = delete;
-    TemporaryFile& operator=(const TemporaryFile&) = delete;
-    ~TemporaryFile() {
-        if (!m_committed) {
-            std::error_code ignored;
-            std::filesystem::remove(m_path, ignored);
-        }
-    }
-    const std::filesystem::path& path() const { return m_path; }
-    void commit() { m_committed = true; }
-
-private:
-    std::filesystem::path m_path;
-    bool m_committed = false;
-};
-
 std::size_t rowsPerStrip(const Image& image, std::size_t bytesPerPixel) {
     const std::size_t rowBytes =
         std::max<std::size_t>(1, std::size_t(image.width()) * bytesPerPixel);
@@ -240,26 +207,18 @@ void writeImage(const Image& image, const std::filesystem::path& path) {
         throw Error(
             file, fmt::format("cannot write an empty {}×{} image", image.width(), image.height()));
 
-    TemporaryFile temporary(temporaryPathFor(path));
-    {
+    writeAtomically(path, [&](const std::filesystem::path& temporary) {
         // Closed (end of scope) before the rename: the file is complete only after close().
-        std::unique_ptr<OIIO::ImageOutput> out =
-            OIIO::ImageOutput::create(temporary.path().string());
+        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(temporary.string());
         if (!out)
             throw Error(file,
                         "cannot create an image writer: " + oiioError<OIIO::ImageOutput>(nullptr));
         if (format == Format::Exr)
-            writeExr(image, *out, temporary.path().string(), file);
+            writeExr(image, *out, temporary.string(), file);
         else
-            writePng(image, *out, temporary.path().string(), file);
+            writePng(image, *out, temporary.string(), file);
         if (!out->close()) throw Error(file, "cannot finish writing: " + oiioError(out.get()));
-    }
-    std::error_code ec;
-    std::filesystem::rename(temporary.path(), path, ec);
-    if (ec)
-        throw Error(file, fmt::format("cannot rename {} into place: {}", temporary.path().string(),
-                                      ec.message()));
-    temporary.commit();
+    });
 }
 
 Image readImage(const std::filesystem::path& path) {
