@@ -28,6 +28,9 @@ Command addBenchRasterCommand(CLI::App& bench);
 /// Writes `text` to `path` through a temporary file renamed into place; "-" is stdout.
 void writeTextOutput(const std::string& path, const std::string& text);
 
+/// A CLI11 validator accepting only paths ending in one of `allowed` (".exr", ...; any case).
+CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& description);
+
 /// Whether stderr is a terminal (progress is shown only then).
 bool stderrIsTerminal();
 

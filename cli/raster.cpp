@@ -17,15 +17,7 @@
 #include "scenes/scenes.h"
 
 namespace stencilref::cli {
-namespace {
-
-std::string lowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return ext;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 Command addRasterCommand(CLI::App& app) {
     struct Options {
@@ -48,9 +40,11 @@ Command addRasterCommand(CLI::App& app) {
     sub->add_option("-o,--output", o->output,
                     "Output image: .exr keeps every AOV and the metadata, .png colour only (sRGB)")
         ->required()
-        ->type_name("FILE");
+        ->type_name("FILE")
+        ->check(extensionIn({".exr", ".png"}, "EXR or PNG"));
     sub->add_option("--png", o->png, "Also write an sRGB PNG of the colour to FILE (default: none)")
-        ->type_name("FILE");
+        ->type_name("FILE")
+        ->check(extensionIn({".png"}, "PNG"));
     sub->add_option("--variant", o->variant,
                     "stencil: the technique complete; naive: the three stencil protections off\n"
                     "(mirror mask, accept-once shadow, receiver confinement), the rest kept")
@@ -79,12 +73,6 @@ Command addRasterCommand(CLI::App& app) {
         ->type_name("DIR");
 
     return {sub, [o, protections] {
-                const std::string ext = lowerExtension(o->output);
-                if (ext != ".exr" && ext != ".png")
-                    throw Error(o->output, "the output must end in .exr or .png");
-                if (!o->png.empty() && lowerExtension(o->png) != ".png")
-                    throw Error(o->png, "--png must name a .png file");
-
                 raster::RasterConfig config;
                 config.variant =
                     o->variant == "naive" ? raster::Variant::Naive : raster::Variant::Stencil;

@@ -16,28 +16,6 @@
 #include "scenes/scenes.h"
 
 namespace stencilref::cli {
-namespace {
-
-std::string lowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
-/// A CLI11 validator accepting only the given file extensions.
-CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& description) {
-    return CLI::Validator(
-        [allowed](std::string& value) -> std::string {
-            const std::string ext = lowerExtension(value);
-            for (const std::string& a : allowed)
-                if (ext == a) return {};
-            return fmt::format("'{}' must end in {}", value, fmt::join(allowed, " or "));
-        },
-        description);
-}
-
-}  // namespace
 
 Command addTraceCommand(CLI::App& app) {
     struct Options {

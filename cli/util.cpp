@@ -3,7 +3,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <iostream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "cli/commands.h"
 #include "core/atomic_file.h"
@@ -17,6 +22,19 @@ void writeTextOutput(const std::string& path, const std::string& text) {
         return;
     }
     writeFileAtomically(path, text);
+}
+
+CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& description) {
+    return CLI::Validator(
+        [allowed](std::string& value) -> std::string {
+            std::string ext = std::filesystem::path(value).extension().string();
+            std::transform(ext.begin(), ext.end(), ext.begin(),
+                           [](unsigned char c) { return char(std::tolower(c)); });
+            for (const std::string& a : allowed)
+                if (ext == a) return {};
+            return fmt::format("'{}' must end in {}", value, fmt::join(allowed, " or "));
+        },
+        description);
 }
 
 bool stderrIsTerminal() { return ::isatty(STDERR_FILENO) == 1; }
