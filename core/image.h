@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <map>
+#include <new>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,8 +15,13 @@
 namespace stencilref {
 
 /// A planar float image. Channel 0..3 are always R, G, B, A; more channels follow by name.
+/// Every plane starts on a 64-byte boundary (a cache line), so that a renderer can write whole
+/// lines of it with streaming stores.
 class Image {
 public:
+    /// Byte alignment of every plane's first pixel.
+    static constexpr std::size_t kPlaneAlignment = 64;
+
     /// The names of the four colour channels, in order.
     static constexpr const char* kColourChannels[4] = {"R", "G", "B", "A"};
 
@@ -57,7 +63,23 @@ private:
     int m_width = 0;
     int m_height = 0;
     std::vector<std::string> m_names;
-    std::vector<std::vector<float>> m_planes;
+    /// std::allocator with kPlaneAlignment.
+    template <class T>
+    struct PlaneAllocator {
+        using value_type = T;
+        PlaneAllocator() = default;
+        template <class U>
+        PlaneAllocator(const PlaneAllocator<U>&) {}
+        T* allocate(std::size_t n) {
+            return static_cast<T*>(
+                ::operator new(n * sizeof(T), std::align_val_t(kPlaneAlignment)));
+        }
+        void deallocate(T* p, std::size_t) {
+            ::operator delete(p, std::align_val_t(kPlaneAlignment));
+        }
+        friend bool operator==(const PlaneAllocator&, const PlaneAllocator&) { return true; }
+    };
+    std::vector<std::vector<float, PlaneAllocator<float>>> m_planes;
     std::map<std::string, std::string> m_metadata;
 };
 

@@ -7,3 +7,6 @@ add_library(stencilref::raytrace ALIAS stencilref_raytrace)
 target_link_libraries(stencilref_raytrace
     PUBLIC stencilref::scenes stencilref::core
     PRIVATE embree TBB::tbb stencilref::warnings)
+# The tile loop (render.cpp) is this project's hot code: -O3 vectorises its per-tile plane loops,
+# measured 4-5 % faster in `stencilref bench trace` than the preset's -O2 (docs/architecture.md).
+target_compile_options(stencilref_raytrace PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O3>)

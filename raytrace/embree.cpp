@@ -164,10 +164,11 @@ void PhaseTotals::fill(TraceStats& stats, double wallSeconds) const {
     stats.virtualSeconds = share(kPhaseVirtual);
 }
 
-void forEachTile(int width, int height, int threads, const std::function<void(float)>& progress,
-                 const std::function<void(int, int)>& tileBody) {
+void forEachTilePair(int width, int height, int threads, const std::function<void(float)>& progress,
+                     const std::function<void(int, int)>& pairBody) {
     const int tilesX = (width + kTileSize - 1) / kTileSize;
     const int tilesY = (height + kTileSize - 1) / kTileSize;
+    const int pairsX = (tilesX + 1) / 2;
     const std::uint64_t tileCount = std::uint64_t(tilesX) * std::uint64_t(tilesY);
     std::atomic<std::uint64_t> done{0};
     std::atomic<int> reportedPercent{-1};
@@ -183,17 +184,19 @@ void forEachTile(int width, int height, int threads, const std::function<void(fl
 
     tbb::task_arena arena(threads);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range2d<int>(0, tilesY, 1, 0, tilesX, 1),
-                          [&](const tbb::blocked_range2d<int>& range) {
-                              FlushDenormals flush;
-                              for (int ty = range.rows().begin(); ty != range.rows().end(); ++ty)
-                                  for (int tx = range.cols().begin(); tx != range.cols().end();
-                                       ++tx) {
-                                      tileBody(tx, ty);
-                                      if (progress)
-                                          report(done.fetch_add(1, std::memory_order_relaxed) + 1);
-                                  }
-                          });
+        tbb::parallel_for(
+            tbb::blocked_range2d<int>(0, tilesY, 1, 0, pairsX, 1),
+            [&](const tbb::blocked_range2d<int>& range) {
+                FlushDenormals flush;
+                for (int ty = range.rows().begin(); ty != range.rows().end(); ++ty)
+                    for (int px = range.cols().begin(); px != range.cols().end(); ++px) {
+                        pairBody(px, ty);
+                        if (progress) {
+                            const std::uint64_t tiles = std::min(2, tilesX - 2 * px);
+                            report(done.fetch_add(tiles, std::memory_order_relaxed) + tiles);
+                        }
+                    }
+            });
     });
     if (progress && reportedPercent.load() < 100) progress(1.0f);
 }

@@ -39,11 +39,11 @@ double runTiles(const TracerState& state, const TraceConfig& config, const Outpu
     const int threads = resolveThreads(config.threads);
 
     const auto start = std::chrono::steady_clock::now();
-    forEachTile(camera.width, camera.height, threads, progress, [&](int tx, int ty) {
+    forEachTilePair(camera.width, camera.height, threads, progress, [&](int px, int ty) {
         RayCounts counts;
         PhaseClock clock;
         clock.enabled = config.timePhases;
-        tracer.traceTile(tx, ty, scratch.local(), counts, clock);
+        tracer.tracePair(px, ty, scratch.local(), counts, clock);
         rays.add(counts);
         if (clock.enabled) phases.add(clock);
     });

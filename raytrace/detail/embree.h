@@ -336,10 +336,12 @@ struct RayTotals {
     }
 };
 
-/// Runs `tileBody(tileX, tileY)` over every 8 × 8 tile of a width × height image with
-/// `threads` workers, FTZ/DAZ set in each task, and calls `progress` (if any) serially.
-void forEachTile(int width, int height, int threads, const std::function<void(float)>& progress,
-                 const std::function<void(int, int)>& tileBody);
+/// Runs `pairBody(pairX, tileY)` over every pair of horizontally adjacent 8 × 8 tiles of a
+/// width × height image (tiles 2 pairX and 2 pairX + 1 of tile row tileY; a row's last pair
+/// may hold one tile) with `threads` workers, FTZ/DAZ set in each task, and calls `progress`
+/// (if any) serially with the fraction of tiles done.
+void forEachTilePair(int width, int height, int threads, const std::function<void(float)>& progress,
+                     const std::function<void(int, int)>& pairBody);
 
 }  // namespace stencilref::raytrace::detail
 

@@ -9,6 +9,7 @@
 /// stream (reflection rays, compacted), receiver hits queue a shadow ray; one rtcOccluded1M
 /// (or, with layers, rtcIntersect1M with the recording filter) stream per level. Every
 /// contribution to a pixel is added in a fixed order, so the result does not depend on threads.
+/// The renderer writes the image a tile pair (16 × 8 pixels) at a time (writePair).
 
 #include <cmath>
 
@@ -84,6 +85,11 @@ enum AovPlane {
     kAovCount
 };
 
+/// A tile pair is two horizontally adjacent tiles, written to the image together.
+inline constexpr int kPairWidth = 2 * kTileSize;
+/// Planes a pair writes: R, G, B and the AOV planes.
+inline constexpr int kPairPlanes = 3 + kAovCount;
+
 /// A queued shadow ray: which pixel it darkens and the colour it weighs.
 struct PendingShadow {
     int pixel;
@@ -96,7 +102,8 @@ struct TileScratch {
     Path paths[kTilePixels];
     Path nextPaths[kTilePixels];
     RTCRayHit rayhits[kTilePixels];
-    glm::vec3 lit[kTilePixels];  ///< the renderer's shade() of each hit of rayhits
+    /// The renderer's shade() of each hit of rayhits: r, g, b and a pad (one 16-byte store).
+    alignas(16) float lit[kTilePixels][4];
     RTCRay shadowRays[kTilePixels];
     RTCRayHit shadowRayhits[kTilePixels];
     unsigned sourceGeomID[kTilePixels];
@@ -110,6 +117,8 @@ struct TileScratch {
     // plane is 8 consecutive floats, ready for the image.
     alignas(64) float colourPlanes[3][kTilePixels];
     alignas(64) float aov[kAovCount][kTilePixels];
+    /// The finished colour (R, G, B) and AOV planes of a tile pair, as the image rows hold them.
+    alignas(64) float pairPlanes[kPairPlanes][kTileSize][kPairWidth];
 };
 
 /// The image planes a tile writes (null where not wanted). Row 0 at the top.
@@ -152,7 +161,17 @@ public:
           m_rtcScene(state.rtcScene->get()),
           m_shadeObjects(makeShadeObjects(state)) {}
 
-    /// Renders tile (tx, ty) with `scratch`; adds its rays to `rays` and its time to `clock`.
+    /// Renders tile pair (px, ty), i.e. tiles (2 px, ty) and (2 px + 1, ty) where they exist,
+    /// with `scratch`; adds its rays to `rays` and its time to `clock`.
+    void tracePair(int px, int ty, TileScratch& scratch, RayCounts& rays, PhaseClock& clock) const {
+        const int tilesX = (m_scene.camera.width + kTileSize - 1) / kTileSize;
+        for (int tx = 2 * px; tx < std::min(2 * px + 2, tilesX); ++tx)
+            traceTile(tx, ty, scratch, rays, clock);
+        if constexpr (kShade) writePair(scratch, px, ty);
+    }
+
+private:
+    /// Renders tile (tx, ty) into scratch (the renderer: into its half of the pair planes).
     void traceTile(int tx, int ty, TileScratch& scratch, RayCounts& rays, PhaseClock& clock) const {
         const int x0 = tx * kTileSize;
         const int y0 = ty * kTileSize;
@@ -201,7 +220,7 @@ public:
         }
 
         if constexpr (kShade) {
-            writeTile(scratch, x0, y0, w, h, 1.0f / float(spp));
+            stageTile(scratch, tx & 1, w, h, 1.0f / float(spp));
         } else {
             for (int row = 0; row < h; ++row) {
                 const std::size_t first = rowStart(x0, y0 + row);
@@ -240,30 +259,51 @@ public:
         }
     }
 
-private:
-    /// Writes a tile's colour (the sums times `inverseSpp`) and AOVs into the image planes.
-    /// Ordinary stores: measured faster here than streaming stores, whether of the tile's
-    /// 32-byte rows (half a cache line each) or combined across tiles into whole lines.
-    void writeTile(const TileScratch& scratch, int x0, int y0, int w, int h,
-                   float inverseSpp) const {
-        float* const colour[3] = {m_out.r, m_out.g, m_out.b};
+    /// Copies a tile's colour (the sums times `inverseSpp`) and AOVs into `half` (0 left,
+    /// 1 right) of the pair planes.
+    static void stageTile(TileScratch& scratch, int half, int w, int h, float inverseSpp) {
+        const int x0 = half * kTileSize;
         for (int c = 0; c < 3; ++c)
             for (int row = 0; row < h; ++row) {
-                float* dst = colour[c] + rowStart(x0, y0 + row);
+                float* dst = &scratch.pairPlanes[c][row][x0];
                 const float* src = &scratch.colourPlanes[c][row * w];
                 for (int col = 0; col < w; ++col) dst[col] = src[col] * inverseSpp;
             }
-        float* const aovs[kAovCount] = {m_out.mirror,   m_out.bounces, m_out.objectId,
-                                        m_out.receiver, m_out.shadow,  m_out.shadowLayers,
-                                        m_out.z};
-        for (int a = 0; a < kAovCount; ++a) {
-            if (!aovs[a]) continue;  // shadowLayers without TraceConfig::layers
+        for (int a = 0; a < kAovCount; ++a)
             for (int row = 0; row < h; ++row) {
-                float* dst = aovs[a] + rowStart(x0, y0 + row);
+                float* dst = &scratch.pairPlanes[3 + a][row][x0];
                 const float* src = &scratch.aov[a][row * w];
                 for (int col = 0; col < w; ++col) dst[col] = src[col];
             }
+    }
+
+    /// Writes the pair planes of pair (px, ty) into the image. A full row of a pair is 16
+    /// floats, one whole cache line of each plane where the row starts on a line (Image
+    /// aligns planes, so every row of a width that is a multiple of 16): written with
+    /// streaming stores, which skip reading the line first and keep the image out of the
+    /// caches that the BVH needs. Other rows (image edges) take ordinary stores.
+    void writePair(const TileScratch& scratch, int px, int ty) const {
+        const int x0 = px * kPairWidth;
+        const int y0 = ty * kTileSize;
+        const int w = std::min(kPairWidth, m_scene.camera.width - x0);
+        const int h = std::min(kTileSize, m_scene.camera.height - y0);
+        float* const planes[kPairPlanes] = {
+            m_out.r,        m_out.g,        m_out.b,      m_out.mirror,       m_out.bounces,
+            m_out.objectId, m_out.receiver, m_out.shadow, m_out.shadowLayers, m_out.z};
+        for (int c = 0; c < kPairPlanes; ++c) {
+            if (!planes[c]) continue;  // shadowLayers without TraceConfig::layers
+            for (int row = 0; row < h; ++row) {
+                float* dst = planes[c] + rowStart(x0, y0 + row);
+                const float* src = scratch.pairPlanes[c][row];
+                if (w == kPairWidth && reinterpret_cast<std::uintptr_t>(dst) % 64 == 0) {
+                    for (int q = 0; q < kPairWidth; q += 4)
+                        _mm_stream_ps(dst + q, _mm_load_ps(src + q));
+                } else {
+                    for (int col = 0; col < w; ++col) dst[col] = src[col];
+                }
+            }
         }
+        _mm_sfence();  // the streaming stores are visible before the tile loop ends
     }
 
     /// Index of image pixel (x, y) in the output planes (row 0 at the top).
@@ -329,45 +369,65 @@ private:
                 fast[fastCount++] = i;
             } else {
                 const Path& p = paths[i];
-                scratch.lit[i] = shade(m_state.objects[rh.hit.geomID], rh.hit.primID, rh.hit.u,
-                                       rh.hit.v, p.org + rh.ray.tfar * p.dir);
+                const glm::vec3 c = shade(m_state.objects[rh.hit.geomID], rh.hit.primID, rh.hit.u,
+                                          rh.hit.v, p.org + rh.ray.tfar * p.dir);
+                scratch.lit[i][0] = c.r;
+                scratch.lit[i][1] = c.g;
+                scratch.lit[i][2] = c.b;
             }
         }
         const __m128 one = _mm_set1_ps(1.0f);
         const __m128 zero = _mm_setzero_ps();
         for (int first = 0; first < fastCount; first += 4) {
+            // A short last group repeats its last hit (written twice, the same value).
             int lane[4];
             for (int k = 0; k < 4; ++k) lane[k] = fast[std::min(first + k, fastCount - 1)];
-            // Gather: interpolation inputs, hit point, albedo of each lane.
-            glm::vec3 n0[4], n1[4], n2[4], hitPoint[4], albedo[4];
-            float u[4], v[4];
+            // Gather each lane's inputs as (x, y, z, junk) rows, then transpose rows to lanes.
+            __m128 n0[4], n1[4], n2[4], org[4], dir[4];
+            const RTCRayHit* rh[4];
+            for (int k = 0; k < 4; ++k) rh[k] = &scratch.rayhits[lane[k]];
+            const unsigned geomID[4] = {rh[0]->hit.geomID, rh[1]->hit.geomID, rh[2]->hit.geomID,
+                                        rh[3]->hit.geomID};
             for (int k = 0; k < 4; ++k) {
-                const RTCRayHit& rh = scratch.rayhits[lane[k]];
-                const ShadeObject& object = m_shadeObjects[rh.hit.geomID];
-                const glm::uvec3 tri = object.triangles[rh.hit.primID];
-                n0[k] = object.normals[tri.x];
-                n1[k] = object.normals[tri.y];
-                n2[k] = object.normals[tri.z];
+                const ShadeObject& object = m_shadeObjects[geomID[k]];
+                const glm::uvec3 tri = object.triangles[rh[k]->hit.primID];
+                n0[k] = loadNormal(object, tri.x);
+                n1[k] = loadNormal(object, tri.y);
+                n2[k] = loadNormal(object, tri.z);
                 const Path& path = paths[lane[k]];
-                hitPoint[k] = path.org + rh.ray.tfar * path.dir;
-                albedo[k] = object.albedo;
-                u[k] = rh.hit.u;
-                v[k] = rh.hit.v;
+                org[k] = _mm_loadu_ps(&path.org.x);  // org, then dir.x
+                dir[k] = _mm_loadu_ps(&path.dir.x);  // dir, then tnear
             }
-            const __m128 vu = _mm_setr_ps(u[0], u[1], u[2], u[3]);
-            const __m128 vv = _mm_setr_ps(v[0], v[1], v[2], v[3]);
+            // Read straight from the ray hits: no scalar copies loaded back as a vector (a
+            // store-forwarding stall each).
+            const __m128 vu = _mm_setr_ps(rh[0]->hit.u, rh[1]->hit.u, rh[2]->hit.u, rh[3]->hit.u);
+            const __m128 vv = _mm_setr_ps(rh[0]->hit.v, rh[1]->hit.v, rh[2]->hit.v, rh[3]->hit.v);
+            const __m128 vt =
+                _mm_setr_ps(rh[0]->ray.tfar, rh[1]->ray.tfar, rh[2]->ray.tfar, rh[3]->ray.tfar);
+            for (__m128* rows : {n0, n1, n2, org, dir})
+                _MM_TRANSPOSE4_PS(rows[0], rows[1], rows[2], rows[3]);
+            __m128 albedo[3];
+            if (geomID[0] == geomID[1] && geomID[0] == geomID[2] && geomID[0] == geomID[3]) {
+                const float* a = m_shadeObjects[geomID[0]].albedo;
+                for (int d = 0; d < 3; ++d) albedo[d] = _mm_set1_ps(a[d]);
+            } else {
+                for (int d = 0; d < 3; ++d)
+                    albedo[d] = _mm_setr_ps(
+                        m_shadeObjects[geomID[0]].albedo[d], m_shadeObjects[geomID[1]].albedo[d],
+                        m_shadeObjects[geomID[2]].albedo[d], m_shadeObjects[geomID[3]].albedo[d]);
+            }
             // interpolate(): (1 - u - v) * n0 + u * n1 + v * n2, left to right.
             const __m128 w = _mm_sub_ps(_mm_sub_ps(one, vu), vv);
             __m128 nrm[3];
             for (int d = 0; d < 3; ++d)
-                nrm[d] = _mm_add_ps(
-                    _mm_add_ps(_mm_mul_ps(w, lanes(n0, d)), _mm_mul_ps(vu, lanes(n1, d))),
-                    _mm_mul_ps(vv, lanes(n2, d)));
+                nrm[d] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w, n0[d]), _mm_mul_ps(vu, n1[d])),
+                                    _mm_mul_ps(vv, n2[d]));
             // glm::normalize: v * (1 / sqrt(dot(v, v))), dot = x*x + y*y + z*z left to right.
             const __m128 inverseLength = _mm_div_ps(one, _mm_sqrt_ps(dot3(nrm, nrm)));
             for (int d = 0; d < 3; ++d) nrm[d] = _mm_mul_ps(nrm[d], inverseLength);
+            // The hit point as tracePaths computes it: org + t * dir.
             __m128 p[3];
-            for (int d = 0; d < 3; ++d) p[d] = lanes(hitPoint, d);
+            for (int d = 0; d < 3; ++d) p[d] = _mm_add_ps(org[d], _mm_mul_ps(vt, dir[d]));
             __m128 light[3];
             for (int d = 0; d < 3; ++d) light[d] = _mm_set1_ps(m_scene.ambient[d]);
             for (const LightTerm& l : m_lights) {
@@ -385,17 +445,12 @@ private:
                 for (int d = 0; d < 3; ++d)
                     light[d] = _mm_add_ps(light[d], _mm_mul_ps(_mm_set1_ps(l.color[d]), cosine));
             }
-            float out[3][4];
-            for (int d = 0; d < 3; ++d)
-                _mm_storeu_ps(out[d], _mm_mul_ps(lanes(albedo, d), light[d]));
-            for (int k = 0; k < 4 && first + k < fastCount; ++k)
-                scratch.lit[lane[k]] = glm::vec3(out[0][k], out[1][k], out[2][k]);
+            // Lanes back to (r, g, b, junk) rows, one 16-byte store per hit.
+            __m128 rows[4] = {_mm_mul_ps(albedo[0], light[0]), _mm_mul_ps(albedo[1], light[1]),
+                              _mm_mul_ps(albedo[2], light[2]), zero};
+            _MM_TRANSPOSE4_PS(rows[0], rows[1], rows[2], rows[3]);
+            for (int k = 0; k < 4; ++k) _mm_store_ps(scratch.lit[lane[k]], rows[k]);
         }
-    }
-
-    /// Component d of four vectors as the lanes of one register.
-    static __m128 lanes(const glm::vec3 (&v)[4], int d) {
-        return _mm_setr_ps(v[0][d], v[1][d], v[2][d], v[3][d]);
     }
 
     /// a.x * b.x + a.y * b.y + a.z * b.z, left to right (glm::dot's order), per lane.
@@ -480,7 +535,7 @@ private:
                 const glm::vec3 hitPoint = p.org + t * p.dir;
                 glm::vec3 lit(0.0f);
                 if constexpr (kShade) {
-                    lit = scratch.lit[i];
+                    lit = glm::vec3(scratch.lit[i][0], scratch.lit[i][1], scratch.lit[i][2]);
                     if (aov && p.depth == 0)
                         scratch.aov[kAovMirror][p.pixel] = object.mirror ? 1.0f : 0.0f;
                 }
@@ -614,7 +669,8 @@ private:
         bool simd;  ///< vertex normals and no texture: shaded four at a time
         const glm::uvec3* triangles;
         const glm::vec3* normals;
-        glm::vec3 albedo;
+        std::size_t normalCount;
+        float albedo[4];  ///< r, g, b, 0: one 16-byte load
     };
 
     static std::vector<ShadeObject> makeShadeObjects(const TracerState& state) {
@@ -622,10 +678,22 @@ private:
         for (const ObjectInfo& o : state.objects) {
             const scenes::Mesh& mesh = *o.mesh;
             const bool simd = mesh.normals.size() == mesh.positions.size() && !o.material->texture;
-            objects.push_back(
-                {simd, mesh.triangles.data(), mesh.normals.data(), o.material->albedo});
+            const glm::vec3& a = o.material->albedo;
+            objects.push_back({simd,
+                               mesh.triangles.data(),
+                               mesh.normals.data(),
+                               mesh.normals.size(),
+                               {a.r, a.g, a.b, 0.0f}});
         }
         return objects;
+    }
+
+    /// Normal `i` of an object as (x, y, z, junk): one unaligned load where the next normal
+    /// follows it in the array, three scalar loads for the last one.
+    static __m128 loadNormal(const ShadeObject& object, unsigned i) {
+        const glm::vec3& n = object.normals[i];
+        if (__builtin_expect(i + 1 < object.normalCount, 1)) return _mm_loadu_ps(&n.x);
+        return _mm_setr_ps(n.x, n.y, n.z, 0.0f);
     }
 
     static std::vector<LightTerm> makeLightTerms(const scenes::Scene& scene) {
