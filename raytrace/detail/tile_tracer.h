@@ -85,8 +85,11 @@ enum AovPlane {
     kAovCount
 };
 
-/// A tile pair is two horizontally adjacent tiles, written to the image together.
+/// A tile pair is two horizontally adjacent tiles, written to the image together. The tile
+/// loop indexes a pixel within its pair as row × kPairWidth + column (a tile's own pixels are
+/// one half of that), so that a pair's planes are the image's rows.
 inline constexpr int kPairWidth = 2 * kTileSize;
+inline constexpr int kPairPixels = kTileSize * kPairWidth;
 /// Planes a pair writes: R, G, B and the AOV planes.
 inline constexpr int kPairPlanes = 3 + kAovCount;
 
@@ -109,16 +112,14 @@ struct TileScratch {
     unsigned sourceGeomID[kTilePixels];
     PendingShadow pending[kTilePixels];
     LayerRecord records[kTilePixels];
-    glm::vec3 sampleColour[kTilePixels];
-    glm::vec3 colourSum[kTilePixels];
+    glm::vec3 sampleColour[kPairPixels];
+    glm::vec3 colourSum[kPairPixels];
     PixelAovs aovs[kTilePixels];
-    bool aovPath[kTilePixels];
-    // The renderer's sums and AOVs as planes (pixel index as above), so that a tile row of a
-    // plane is 8 consecutive floats, ready for the image.
-    alignas(64) float colourPlanes[3][kTilePixels];
-    alignas(64) float aov[kAovCount][kTilePixels];
-    /// The finished colour (R, G, B) and AOV planes of a tile pair, as the image rows hold them.
-    alignas(64) float pairPlanes[kPairPlanes][kTileSize][kPairWidth];
+    bool aovPath[kPairPixels];
+    // The renderer's sums and AOVs of a tile pair as planes (pixel index as above): row r of a
+    // plane is the pair's 16 pixels of that image row.
+    alignas(64) float colourPlanes[3][kPairPixels];
+    alignas(64) float aov[kAovCount][kPairPixels];
 };
 
 /// The image planes a tile writes (null where not wanted). Row 0 at the top.
@@ -167,29 +168,37 @@ public:
         const int tilesX = (m_scene.camera.width + kTileSize - 1) / kTileSize;
         for (int tx = 2 * px; tx < std::min(2 * px + 2, tilesX); ++tx)
             traceTile(tx, ty, scratch, rays, clock);
-        if constexpr (kShade) writePair(scratch, px, ty);
+        if constexpr (kShade) writePair(scratch, px, ty, 1.0f / float(m_offsets.size()));
     }
 
 private:
-    /// Renders tile (tx, ty) into scratch (the renderer: into its half of the pair planes).
+    /// The pair index of pixel (col, row) of the tile in half `half` (0 left, 1 right).
+    static int pairPixel(int half, int col, int row) {
+        return row * kPairWidth + half * kTileSize + col;
+    }
+
+    /// Sets `values[i]` = `value` for the pixels i of the tile in half `half`.
+    template <class T>
+    static void fillHalf(T* values, int half, const T& value) {
+        for (int row = 0; row < kTileSize; ++row)
+            std::fill_n(values + pairPixel(half, 0, row), kTileSize, value);
+    }
+
+    /// Renders tile (tx, ty) into its half of the pair in scratch.
     void traceTile(int tx, int ty, TileScratch& scratch, RayCounts& rays, PhaseClock& clock) const {
         const int x0 = tx * kTileSize;
         const int y0 = ty * kTileSize;
         const int w = std::min(kTileSize, m_scene.camera.width - x0);
         const int h = std::min(kTileSize, m_scene.camera.height - y0);
+        const int half = tx & 1;
         const int spp = int(m_offsets.size());
         if constexpr (kShade) {
-            for (int c = 0; c < 3; ++c)
-                for (int i = 0; i < kTilePixels; ++i) scratch.colourPlanes[c][i] = 0.0f;
-            for (int a = 0; a < kAovCount; ++a) {
-                const float initial = a == kAovZ ? kInfinity : 0.0f;  // PixelAovs' defaults
-                for (int i = 0; i < kTilePixels; ++i) scratch.aov[a][i] = initial;
-            }
+            for (float* plane : scratch.colourPlanes) fillHalf(plane, half, 0.0f);
+            for (int a = 0; a < kAovCount; ++a)  // PixelAovs' defaults
+                fillHalf(scratch.aov[a], half, a == kAovZ ? kInfinity : 0.0f);
         } else {
-            for (int i = 0; i < kTilePixels; ++i) {
-                scratch.colourSum[i] = glm::vec3(0.0f);
-                scratch.aovs[i] = PixelAovs{};
-            }
+            fillHalf(scratch.colourSum, half, glm::vec3(0.0f));
+            for (int i = 0; i < kTilePixels; ++i) scratch.aovs[i] = PixelAovs{};
         }
 
         // The samples, then (only if no sample is the centre) the centre for the AOVs alone.
@@ -199,57 +208,56 @@ private:
             const glm::vec2 offset =
                 colourSample ? m_offsets[std::size_t(sample)] : glm::vec2(0.5f);
             const bool aovSample = colourSample ? sample == m_aovSample : true;
-            for (int i = 0; i < kTilePixels; ++i) {
-                scratch.sampleColour[i] = glm::vec3(0.0f);
-                scratch.aovPath[i] = aovSample;
-            }
+            fillHalf(scratch.sampleColour, half, glm::vec3(0.0f));
+            fillHalf(scratch.aovPath, half, aovSample);
             const int n = makeCameraPaths(scratch, x0, y0, w, h, offset, nullptr);
             tracePaths(scratch, n, m_config.maxDepth, RTC_INVALID_GEOMETRY_ID, false, rays, clock);
             if (colourSample) {
-                if constexpr (kShade) {
-                    for (int i = 0; i < kTilePixels; ++i) {
-                        scratch.colourPlanes[0][i] += scratch.sampleColour[i].r;
-                        scratch.colourPlanes[1][i] += scratch.sampleColour[i].g;
-                        scratch.colourPlanes[2][i] += scratch.sampleColour[i].b;
+                for (int row = 0; row < kTileSize; ++row)
+                    for (int col = 0; col < kTileSize; ++col) {
+                        const int i = pairPixel(half, col, row);
+                        if constexpr (kShade) {
+                            scratch.colourPlanes[0][i] += scratch.sampleColour[i].r;
+                            scratch.colourPlanes[1][i] += scratch.sampleColour[i].g;
+                            scratch.colourPlanes[2][i] += scratch.sampleColour[i].b;
+                        } else {
+                            scratch.colourSum[i] += scratch.sampleColour[i];
+                        }
                     }
-                } else {
-                    for (int i = 0; i < kTilePixels; ++i)
-                        scratch.colourSum[i] += scratch.sampleColour[i];
-                }
             }
         }
 
-        if constexpr (kShade) {
-            stageTile(scratch, tx & 1, w, h, 1.0f / float(spp));
-        } else {
+        if constexpr (!kShade) {
             for (int row = 0; row < h; ++row) {
                 const std::size_t first = rowStart(x0, y0 + row);
                 for (int col = 0; col < w; ++col)
-                    m_out.bare[first + std::size_t(col)] = scratch.colourSum[row * w + col].x;
+                    m_out.bare[first + std::size_t(col)] =
+                        scratch.colourSum[pairPixel(half, col, row)].x;
             }
         }
 
         // The virtual images: each mirror's unmasked reflection, one level, averaged likewise.
         for (const OutputPlanes::Virtual& image : m_out.virtuals) {
             const ObjectInfo& mirror = m_state.objects[image.geomID];
-            for (int i = 0; i < kTilePixels; ++i) scratch.colourSum[i] = glm::vec3(0.0f);
+            fillHalf(scratch.colourSum, half, glm::vec3(0.0f));
             for (int sample = 0; sample < spp; ++sample) {
-                for (int i = 0; i < kTilePixels; ++i) {
-                    scratch.sampleColour[i] = glm::vec3(0.0f);
-                    scratch.aovPath[i] = false;
-                }
+                fillHalf(scratch.sampleColour, half, glm::vec3(0.0f));
+                fillHalf(scratch.aovPath, half, false);
                 const int n =
                     makeCameraPaths(scratch, x0, y0, w, h, m_offsets[std::size_t(sample)], &mirror);
                 tracePaths(scratch, n, 0, image.geomID, true, rays, clock);
-                for (int i = 0; i < kTilePixels; ++i)
-                    scratch.colourSum[i] += scratch.sampleColour[i];
+                for (int row = 0; row < kTileSize; ++row)
+                    for (int col = 0; col < kTileSize; ++col)
+                        scratch.colourSum[pairPixel(half, col, row)] +=
+                            scratch.sampleColour[pairPixel(half, col, row)];
             }
             if constexpr (kShade) {
                 const float inverseSpp = 1.0f / float(spp);
                 for (int row = 0; row < h; ++row) {
                     const std::size_t first = rowStart(x0, y0 + row);
                     for (int col = 0; col < w; ++col) {
-                        const glm::vec3 c = scratch.colourSum[row * w + col] * inverseSpp;
+                        const glm::vec3 c =
+                            scratch.colourSum[pairPixel(half, col, row)] * inverseSpp;
                         image.r[first + std::size_t(col)] = c.r;
                         image.g[first + std::size_t(col)] = c.g;
                         image.b[first + std::size_t(col)] = c.b;
@@ -259,30 +267,13 @@ private:
         }
     }
 
-    /// Copies a tile's colour (the sums times `inverseSpp`) and AOVs into `half` (0 left,
-    /// 1 right) of the pair planes.
-    static void stageTile(TileScratch& scratch, int half, int w, int h, float inverseSpp) {
-        const int x0 = half * kTileSize;
-        for (int c = 0; c < 3; ++c)
-            for (int row = 0; row < h; ++row) {
-                float* dst = &scratch.pairPlanes[c][row][x0];
-                const float* src = &scratch.colourPlanes[c][row * w];
-                for (int col = 0; col < w; ++col) dst[col] = src[col] * inverseSpp;
-            }
-        for (int a = 0; a < kAovCount; ++a)
-            for (int row = 0; row < h; ++row) {
-                float* dst = &scratch.pairPlanes[3 + a][row][x0];
-                const float* src = &scratch.aov[a][row * w];
-                for (int col = 0; col < w; ++col) dst[col] = src[col];
-            }
-    }
-
-    /// Writes the pair planes of pair (px, ty) into the image. A full row of a pair is 16
-    /// floats, one whole cache line of each plane where the row starts on a line (Image
-    /// aligns planes, so every row of a width that is a multiple of 16): written with
-    /// streaming stores, which skip reading the line first and keep the image out of the
-    /// caches that the BVH needs. Other rows (image edges) take ordinary stores.
-    void writePair(const TileScratch& scratch, int px, int ty) const {
+    /// Writes the planes of pair (px, ty) into the image, the colour sums times `inverseSpp`.
+    /// A full row of a pair is 16 floats, one whole cache line of each plane where the row
+    /// starts on a line (Image aligns planes, so every row of a width that is a multiple of
+    /// 16): written with streaming stores, which skip reading the line first and keep the
+    /// image out of the caches that the BVH needs. Other rows (image edges) take ordinary
+    /// stores.
+    void writePair(const TileScratch& scratch, int px, int ty, float inverseSpp) const {
         const int x0 = px * kPairWidth;
         const int y0 = ty * kTileSize;
         const int w = std::min(kPairWidth, m_scene.camera.width - x0);
@@ -292,14 +283,18 @@ private:
             m_out.objectId, m_out.receiver, m_out.shadow, m_out.shadowLayers, m_out.z};
         for (int c = 0; c < kPairPlanes; ++c) {
             if (!planes[c]) continue;  // shadowLayers without TraceConfig::layers
+            const bool colour = c < 3;
+            const float scale = colour ? inverseSpp : 1.0f;  // x * 1 = x: AOVs as they are
+            const float* plane = colour ? scratch.colourPlanes[c] : scratch.aov[c - 3];
             for (int row = 0; row < h; ++row) {
                 float* dst = planes[c] + rowStart(x0, y0 + row);
-                const float* src = scratch.pairPlanes[c][row];
+                const float* src = plane + row * kPairWidth;
                 if (w == kPairWidth && reinterpret_cast<std::uintptr_t>(dst) % 64 == 0) {
+                    const __m128 k = _mm_set1_ps(scale);
                     for (int q = 0; q < kPairWidth; q += 4)
-                        _mm_stream_ps(dst + q, _mm_load_ps(src + q));
+                        _mm_stream_ps(dst + q, _mm_mul_ps(_mm_load_ps(src + q), k));
                 } else {
-                    for (int col = 0; col < w; ++col) dst[col] = src[col];
+                    for (int col = 0; col < w; ++col) dst[col] = src[col] * scale;
                 }
             }
         }
@@ -332,7 +327,7 @@ private:
             p.throughput = 1.0f;
             p.length = 0.0f;
             p.depth = 0;
-            p.pixel = local.y * w + local.x;
+            p.pixel = pairPixel((x0 / kTileSize) & 1, local.x, local.y);
             if (mirror) {
                 const VirtualRay ray = virtualRay(camera.eye, dir, mirror->planeNormal,
                                                   mirror->planeD, p.nearLength, p.farLength);
