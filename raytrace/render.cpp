@@ -73,13 +73,15 @@ Image Tracer::render(const TraceConfig& config, TraceStats* stats) const {
     OutputPlanes out;
     out.width = camera.width;
     // Channels are added first and their planes taken afterwards (adding may reallocate).
-    const std::size_t mirror = image.addChannel(aov::kMirror);
-    const std::size_t bounces = image.addChannel(aov::kBounces);
-    const std::size_t objectId = image.addChannel(aov::kObjectId);
-    const std::size_t receiver = image.addChannel(aov::kReceiver);
-    const std::size_t shadow = image.addChannel(aov::kShadow);
-    const std::size_t layers = config.layers ? image.addChannel(aov::kShadowLayers) : 0;
-    const std::size_t z = image.addChannel(aov::kZ, kInfinity);
+    // Filled with what the tile loop leaves where nothing is set (it skips writing such lines).
+    const std::size_t mirror = image.addChannel(aov::kMirror, aovDefault(kAovMirror));
+    const std::size_t bounces = image.addChannel(aov::kBounces, aovDefault(kAovBounces));
+    const std::size_t objectId = image.addChannel(aov::kObjectId, aovDefault(kAovObjectId));
+    const std::size_t receiver = image.addChannel(aov::kReceiver, aovDefault(kAovReceiver));
+    const std::size_t shadow = image.addChannel(aov::kShadow, aovDefault(kAovShadow));
+    const std::size_t layers =
+        config.layers ? image.addChannel(aov::kShadowLayers, aovDefault(kAovShadowLayers)) : 0;
+    const std::size_t z = image.addChannel(aov::kZ, aovDefault(kAovZ));
     struct VirtualChannels {
         unsigned geomID;
         std::size_t r, g, b;

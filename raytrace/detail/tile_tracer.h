@@ -85,6 +85,10 @@ enum AovPlane {
     kAovCount
 };
 
+/// The value of AOV plane `a` where nothing sets it (PixelAovs' defaults). Tracer::render
+/// creates the image's AOV channels filled with it, and writePair skips rows that hold it.
+inline float aovDefault(int a) { return a == kAovZ ? kInfinity : 0.0f; }
+
 /// A tile pair is two horizontally adjacent tiles, written to the image together. The tile
 /// loop indexes a pixel within its pair as row × kPairWidth + column (a tile's own pixels are
 /// one half of that), so that a pair's planes are the image's rows.
@@ -194,8 +198,7 @@ private:
         const int spp = int(m_offsets.size());
         if constexpr (kShade) {
             for (float* plane : scratch.colourPlanes) fillHalf(plane, half, 0.0f);
-            for (int a = 0; a < kAovCount; ++a)  // PixelAovs' defaults
-                fillHalf(scratch.aov[a], half, a == kAovZ ? kInfinity : 0.0f);
+            for (int a = 0; a < kAovCount; ++a) fillHalf(scratch.aov[a], half, aovDefault(a));
         } else {
             fillHalf(scratch.colourSum, half, glm::vec3(0.0f));
             for (int i = 0; i < kTilePixels; ++i) scratch.aovs[i] = PixelAovs{};
@@ -271,8 +274,9 @@ private:
     /// A full row of a pair is 16 floats, one whole cache line of each plane where the row
     /// starts on a line (Image aligns planes, so every row of a width that is a multiple of
     /// 16): written with streaming stores, which skip reading the line first and keep the
-    /// image out of the caches that the BVH needs. Other rows (image edges) take ordinary
-    /// stores.
+    /// image out of the caches that the BVH needs; an AOV line that holds only aovDefault()
+    /// is not written at all, since the image was created holding it. Other rows (image
+    /// edges) take ordinary stores.
     void writePair(const TileScratch& scratch, int px, int ty, float inverseSpp) const {
         const int x0 = px * kPairWidth;
         const int y0 = ty * kTileSize;
@@ -290,6 +294,7 @@ private:
                 float* dst = planes[c] + rowStart(x0, y0 + row);
                 const float* src = plane + row * kPairWidth;
                 if (w == kPairWidth && reinterpret_cast<std::uintptr_t>(dst) % 64 == 0) {
+                    if (!colour && holdsOnly(src, aovDefault(c - 3))) continue;
                     const __m128 k = _mm_set1_ps(scale);
                     for (int q = 0; q < kPairWidth; q += 4)
                         _mm_stream_ps(dst + q, _mm_mul_ps(_mm_load_ps(src + q), k));
@@ -299,6 +304,16 @@ private:
             }
         }
         _mm_sfence();  // the streaming stores are visible before the tile loop ends
+    }
+
+    /// Whether the kPairWidth floats at `row` (16-byte aligned) all have the bits of `value`.
+    static bool holdsOnly(const float* row, float value) {
+        const __m128i bits = _mm_castps_si128(_mm_set1_ps(value));
+        __m128i same = _mm_set1_epi32(-1);
+        for (int q = 0; q < kPairWidth; q += 4)
+            same =
+                _mm_and_si128(same, _mm_cmpeq_epi32(_mm_castps_si128(_mm_load_ps(row + q)), bits));
+        return _mm_movemask_epi8(same) == 0xffff;
     }
 
     /// Index of image pixel (x, y) in the output planes (row 0 at the top).
