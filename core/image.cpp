@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <string_view>
 #include <system_error>
 #include <utility>
@@ -12,6 +13,7 @@
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include "core/atomic_file.h"
@@ -21,6 +23,24 @@ namespace stencilref {
 
 // ---------------------------------------------------------------------------------------------
 // Image
+
+namespace {
+constexpr std::size_t kMappedPlaneBytes = std::size_t(1) << 20;
+}
+
+void* Image::allocatePlane(std::size_t bytes) {
+    if (bytes < kMappedPlaneBytes) return ::operator new(bytes, std::align_val_t(kPlaneAlignment));
+    void* plane = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (plane == MAP_FAILED) throw std::bad_alloc();
+    return plane;  // page-aligned
+}
+
+void Image::freePlane(void* plane, std::size_t bytes) {
+    if (bytes < kMappedPlaneBytes)
+        ::operator delete(plane, std::align_val_t(kPlaneAlignment));
+    else
+        munmap(plane, bytes);
+}
 
 Image::Image(int width, int height) : m_width(width), m_height(height) {
     STENCILREF_CHECK_LE(0, width);

@@ -6,7 +6,6 @@
 #include <cstddef>
 #include <filesystem>
 #include <map>
-#include <new>
 #include <optional>
 #include <span>
 #include <string>
@@ -63,20 +62,19 @@ private:
     int m_width = 0;
     int m_height = 0;
     std::vector<std::string> m_names;
-    /// std::allocator with kPlaneAlignment.
+    /// Plane memory aligned to kPlaneAlignment. Planes of 1 MiB or more are mapped from the
+    /// system and unmapped when freed: glibc kept freed aligned heap blocks of that size, so
+    /// rendering image after image grew the peak RSS by over 100 MiB (bench trace).
+    static void* allocatePlane(std::size_t bytes);
+    static void freePlane(void* plane, std::size_t bytes);
     template <class T>
     struct PlaneAllocator {
         using value_type = T;
         PlaneAllocator() = default;
         template <class U>
         PlaneAllocator(const PlaneAllocator<U>&) {}
-        T* allocate(std::size_t n) {
-            return static_cast<T*>(
-                ::operator new(n * sizeof(T), std::align_val_t(kPlaneAlignment)));
-        }
-        void deallocate(T* p, std::size_t) {
-            ::operator delete(p, std::align_val_t(kPlaneAlignment));
-        }
+        T* allocate(std::size_t n) { return static_cast<T*>(allocatePlane(n * sizeof(T))); }
+        void deallocate(T* p, std::size_t n) { freePlane(p, n * sizeof(T)); }
         friend bool operator==(const PlaneAllocator&, const PlaneAllocator&) { return true; }
     };
     std::vector<std::vector<float, PlaneAllocator<float>>> m_planes;
