@@ -277,29 +277,29 @@ private:
     /// image out of the caches that the BVH needs; an AOV line that holds only aovDefault()
     /// is not written at all, since the image was created holding it. Other rows (image
     /// edges) take ordinary stores.
-    void writePair(const TileScratch& scratch, int px, int ty, float inverseSpp) const {
+    void writePair(TileScratch& scratch, int px, int ty, float inverseSpp) const {
         const int x0 = px * kPairWidth;
         const int y0 = ty * kTileSize;
         const int w = std::min(kPairWidth, m_scene.camera.width - x0);
         const int h = std::min(kTileSize, m_scene.camera.height - y0);
+        for (float* plane : scratch.colourPlanes)  // the sums become the averages
+            for (int i = 0; i < kPairPixels; ++i) plane[i] *= inverseSpp;
         float* const planes[kPairPlanes] = {
             m_out.r,        m_out.g,        m_out.b,      m_out.mirror,       m_out.bounces,
             m_out.objectId, m_out.receiver, m_out.shadow, m_out.shadowLayers, m_out.z};
         for (int c = 0; c < kPairPlanes; ++c) {
             if (!planes[c]) continue;  // shadowLayers without TraceConfig::layers
-            const bool colour = c < 3;
-            const float scale = colour ? inverseSpp : 1.0f;  // x * 1 = x: AOVs as they are
-            const float* plane = colour ? scratch.colourPlanes[c] : scratch.aov[c - 3];
+            const bool aov = c >= 3;
+            const float* plane = aov ? scratch.aov[c - 3] : scratch.colourPlanes[c];
             for (int row = 0; row < h; ++row) {
                 float* dst = planes[c] + rowStart(x0, y0 + row);
                 const float* src = plane + row * kPairWidth;
                 if (w == kPairWidth && reinterpret_cast<std::uintptr_t>(dst) % 64 == 0) {
-                    if (!colour && holdsOnly(src, aovDefault(c - 3))) continue;
-                    const __m128 k = _mm_set1_ps(scale);
+                    if (aov && holdsOnly(src, aovDefault(c - 3))) continue;
                     for (int q = 0; q < kPairWidth; q += 4)
-                        _mm_stream_ps(dst + q, _mm_mul_ps(_mm_load_ps(src + q), k));
+                        _mm_stream_ps(dst + q, _mm_load_ps(src + q));
                 } else {
-                    for (int col = 0; col < w; ++col) dst[col] = src[col] * scale;
+                    std::copy_n(src, w, dst);
                 }
             }
         }

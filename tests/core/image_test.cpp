@@ -192,6 +192,27 @@ TEST(Image, NewImageIsBlackAndOpaque) {
     }
 }
 
+// Renderers stream whole cache lines into the planes: every plane starts on a 64-byte line,
+// both the small ones (heap) and those of 1 MiB and more (mapped), and copies and moves keep
+// their contents.
+TEST(Image, PlanesStartOnCacheLinesAndKeepTheirValues) {
+    for (const int side : {3, 1024}) {  // 36 bytes a plane; 4 MiB a plane
+        Image image(side, side);
+        const std::size_t z = image.addChannel("Z", 2.5f);
+        image.at(0, side - 1, side - 1) = 7.0f;
+        const Image copy = image;
+        const Image moved = std::move(image);
+        for (const Image* i : {&copy, &moved}) {
+            for (std::size_t c = 0; c < i->channelNames().size(); ++c)
+                EXPECT_EQ(reinterpret_cast<std::uintptr_t>(i->channel(c).data()) % 64, 0u)
+                    << "side " << side << ", channel " << c;
+            EXPECT_EQ(i->at(0, side - 1, side - 1), 7.0f);
+            EXPECT_EQ(i->at(3, 0, 0), 1.0f);
+            EXPECT_EQ(i->at(z, side / 2, side / 2), 2.5f);
+        }
+    }
+}
+
 TEST(Image, ChannelLookupByName) {
     Image image(2, 2);
     EXPECT_EQ(image.findChannel("R"), 0u);
