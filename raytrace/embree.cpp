@@ -153,11 +153,11 @@ int resolveThreads(int requested) {
     return std::max(1, cores);
 }
 
-void PhaseTotals::fill(TraceStats& stats, double wallSeconds) const {
+void WorkerTotals::fillPhaseSeconds(TraceStats& stats, double wallSeconds) const {
     std::uint64_t sum = 0;
-    for (int i = 0; i < kPhaseCount; ++i) sum += ticks[i].load();
+    for (int i = 0; i < kPhaseCount; ++i) sum += clock.ticks[i];
     if (sum == 0) return;
-    auto share = [&](int phase) { return wallSeconds * double(ticks[phase].load()) / double(sum); };
+    auto share = [&](int phase) { return wallSeconds * double(clock.ticks[phase]) / double(sum); };
     stats.primarySeconds = share(kPhasePrimary);
     stats.shadowSeconds = share(kPhaseShadow);
     stats.reflectionSeconds = share(kPhaseReflection);
@@ -196,6 +196,7 @@ void forEachTilePair(int width, int height, int threads, const std::function<voi
                             report(done.fetch_add(tiles, std::memory_order_relaxed) + tiles);
                         }
                     }
+                _mm_sfence();  // the task's streaming stores are visible when it ends
             });
     });
     if (progress && reportedPercent.load() < 100) progress(1.0f);

@@ -33,19 +33,18 @@ double runTiles(const TracerState& state, const TraceConfig& config, const Outpu
     const CameraRays cameraRays(camera);
     const TileTracer<kShade> tracer(state, config, offsets, findCentreSample(offsets), cameraRays,
                                     out);
-    tbb::enumerable_thread_specific<TileScratch> scratch;
-    RayTotals rays;
-    PhaseTotals phases;
+    struct Worker {
+        TileScratch scratch;
+        WorkerTotals totals;
+    };
+    tbb::enumerable_thread_specific<Worker> workers;
     const int threads = resolveThreads(config.threads);
 
     const auto start = std::chrono::steady_clock::now();
     forEachTilePair(camera.width, camera.height, threads, progress, [&](int px, int ty) {
-        RayCounts counts;
-        PhaseClock clock;
-        clock.enabled = config.timePhases;
-        tracer.tracePair(px, ty, scratch.local(), counts, clock);
-        rays.add(counts);
-        if (clock.enabled) phases.add(clock);
+        Worker& worker = workers.local();
+        worker.totals.clock.enabled = config.timePhases;
+        tracer.tracePair(px, ty, worker.scratch, worker.totals.rays, worker.totals.clock);
     });
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -53,11 +52,13 @@ double runTiles(const TracerState& state, const TraceConfig& config, const Outpu
     stats.width = camera.width;
     stats.height = camera.height;
     stats.threads = threads;
-    stats.rays = rays.get();
+    WorkerTotals totals;
+    for (const Worker& worker : workers) totals.add(worker.totals);
+    stats.rays = totals.rays;
     stats.renderSeconds = seconds;
     stats.buildSeconds = state.buildSeconds;
     stats.embreeBytes = state.device.bytes();
-    if (config.timePhases) phases.fill(stats, seconds);
+    if (config.timePhases) totals.fillPhaseSeconds(stats, seconds);
     return seconds;
 }
 

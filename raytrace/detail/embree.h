@@ -312,34 +312,29 @@ struct PhaseClock {
     }
 };
 
-/// Sums of PhaseClock ticks over all tiles, converted to seconds pro rata of `wallSeconds`.
-struct PhaseTotals {
-    std::atomic<std::uint64_t> ticks[kPhaseCount] = {};
-    void add(const PhaseClock& clock) {
-        for (int i = 0; i < kPhaseCount; ++i)
-            ticks[i].fetch_add(clock.ticks[i], std::memory_order_relaxed);
-    }
-    void fill(TraceStats& stats, double wallSeconds) const;
-};
+/// One worker's ray counts and phase ticks, summed over the tile pairs it rendered. Kept per
+/// worker and added up once at the end: an atomic add per pair is a locked instruction, which
+/// waits for the pair's streaming stores to reach memory.
+struct WorkerTotals {
+    RayCounts rays;
+    PhaseClock clock;
 
-/// Ray counts by kind, summed over tiles.
-struct RayTotals {
-    std::atomic<std::uint64_t> primary{0}, shadow{0}, reflection{0}, virtualRays{0};
-    void add(const RayCounts& c) {
-        primary.fetch_add(c.primary, std::memory_order_relaxed);
-        shadow.fetch_add(c.shadow, std::memory_order_relaxed);
-        reflection.fetch_add(c.reflection, std::memory_order_relaxed);
-        virtualRays.fetch_add(c.virtualRays, std::memory_order_relaxed);
+    void add(const WorkerTotals& other) {
+        rays.primary += other.rays.primary;
+        rays.shadow += other.rays.shadow;
+        rays.reflection += other.rays.reflection;
+        rays.virtualRays += other.rays.virtualRays;
+        for (int i = 0; i < kPhaseCount; ++i) clock.ticks[i] += other.clock.ticks[i];
     }
-    RayCounts get() const {
-        return {primary.load(), shadow.load(), reflection.load(), virtualRays.load()};
-    }
+    /// Sets stats' per-kind seconds: `wallSeconds` shared pro rata of the ticks.
+    void fillPhaseSeconds(TraceStats& stats, double wallSeconds) const;
 };
 
 /// Runs `pairBody(pairX, tileY)` over every pair of horizontally adjacent 8 × 8 tiles of a
 /// width × height image (tiles 2 pairX and 2 pairX + 1 of tile row tileY; a row's last pair
 /// may hold one tile) with `threads` workers, FTZ/DAZ set in each task, and calls `progress`
-/// (if any) serially with the fraction of tiles done.
+/// (if any) serially with the fraction of tiles done. Bodies may use streaming stores: each
+/// task fences them before it ends.
 void forEachTilePair(int width, int height, int threads, const std::function<void(float)>& progress,
                      const std::function<void(int, int)>& pairBody);
 

@@ -276,7 +276,7 @@ private:
     /// 16): written with streaming stores, which skip reading the line first and keep the
     /// image out of the caches that the BVH needs; an AOV line that holds only aovDefault()
     /// is not written at all, since the image was created holding it. Other rows (image
-    /// edges) take ordinary stores.
+    /// edges) take ordinary stores. forEachTilePair fences the streaming stores per task.
     void writePair(TileScratch& scratch, int px, int ty, float inverseSpp) const {
         const int x0 = px * kPairWidth;
         const int y0 = ty * kTileSize;
@@ -303,7 +303,6 @@ private:
                 }
             }
         }
-        _mm_sfence();  // the streaming stores are visible before the tile loop ends
     }
 
     /// Whether the kPairWidth floats at `row` (16-byte aligned) all have the bits of `value`.
