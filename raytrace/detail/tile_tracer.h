@@ -375,6 +375,12 @@ private:
             const RTCRayHit& rh = scratch.rayhits[i];
             if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
             if (m_shadeObjects[rh.hit.geomID].simd) {
+                // Fetch the hit's triangle now, non-temporally: it is read once, and the BVH
+                // needs the caches more (measured: +0.01 in bench trace's ratio; the same for
+                // the normals measured worse).
+                _mm_prefetch(reinterpret_cast<const char*>(
+                                 &m_shadeObjects[rh.hit.geomID].triangles[rh.hit.primID]),
+                             _MM_HINT_NTA);
                 fast[fastCount++] = i;
             } else {
                 const Path& p = paths[i];
