@@ -104,7 +104,9 @@ struct PendingShadow {
     glm::vec3 weighted;  ///< throughput × lit colour
 };
 
-/// Per-thread scratch memory of the tile loop.
+/// Per-thread scratch memory of the tile loop. The order of the members was measured: with the
+/// colour sample planes after aovPath the bare loop ran 5 % slower and the renderer no faster
+/// (by the look of it, cache-set or 4 KiB-alias conflicts with the ray arrays).
 struct TileScratch {
     Path paths[kTilePixels];
     Path nextPaths[kTilePixels];
@@ -116,13 +118,13 @@ struct TileScratch {
     unsigned sourceGeomID[kTilePixels];
     PendingShadow pending[kTilePixels];
     LayerRecord records[kTilePixels];
-    glm::vec3 sampleColour[kPairPixels];
-    glm::vec3 colourSum[kPairPixels];
+    // Colours and AOVs of a tile pair as planes (pixel index as above): row r of a plane is the
+    // pair's 16 pixels of that image row, so that sums are vector adds and writes whole lines.
+    alignas(64) float sampleColour[3][kPairPixels];  ///< one sample's r, g, b
+    alignas(64) float virtualSum[3][kPairPixels];    ///< a virtual image's sums
     PixelAovs aovs[kTilePixels];
     bool aovPath[kPairPixels];
-    // The renderer's sums and AOVs of a tile pair as planes (pixel index as above): row r of a
-    // plane is the pair's 16 pixels of that image row.
-    alignas(64) float colourPlanes[3][kPairPixels];
+    alignas(64) float colourPlanes[3][kPairPixels];  ///< the sums over samples
     alignas(64) float aov[kAovCount][kPairPixels];
 };
 
@@ -188,6 +190,24 @@ private:
             std::fill_n(values + pairPixel(half, 0, row), kTileSize, value);
     }
 
+    /// Adds `colour` to pixel `i` of `planes` (r, g, b planes), as glm::vec3's += does.
+    static void addColour(float (&planes)[3][kPairPixels], int i, const glm::vec3& colour) {
+        planes[0][i] += colour.r;
+        planes[1][i] += colour.g;
+        planes[2][i] += colour.b;
+    }
+
+    /// `sum` += `sample`, plane by plane, for the pixels of the tile in half `half`.
+    static void addHalf(float (&sum)[3][kPairPixels], const float (&sample)[3][kPairPixels],
+                        int half) {
+        for (int c = 0; c < 3; ++c)
+            for (int row = 0; row < kTileSize; ++row) {
+                const int first = pairPixel(half, 0, row);
+                for (int col = 0; col < kTileSize; ++col)
+                    sum[c][first + col] += sample[c][first + col];
+            }
+    }
+
     /// Renders tile (tx, ty) into its half of the pair in scratch.
     void traceTile(int tx, int ty, TileScratch& scratch, RayCounts& rays, PhaseClock& clock) const {
         const int x0 = tx * kTileSize;
@@ -196,11 +216,10 @@ private:
         const int h = std::min(kTileSize, m_scene.camera.height - y0);
         const int half = tx & 1;
         const int spp = int(m_offsets.size());
+        for (float* plane : scratch.colourPlanes) fillHalf(plane, half, 0.0f);
         if constexpr (kShade) {
-            for (float* plane : scratch.colourPlanes) fillHalf(plane, half, 0.0f);
             for (int a = 0; a < kAovCount; ++a) fillHalf(scratch.aov[a], half, aovDefault(a));
         } else {
-            fillHalf(scratch.colourSum, half, glm::vec3(0.0f));
             for (int i = 0; i < kTilePixels; ++i) scratch.aovs[i] = PixelAovs{};
         }
 
@@ -211,23 +230,11 @@ private:
             const glm::vec2 offset =
                 colourSample ? m_offsets[std::size_t(sample)] : glm::vec2(0.5f);
             const bool aovSample = colourSample ? sample == m_aovSample : true;
-            fillHalf(scratch.sampleColour, half, glm::vec3(0.0f));
+            for (float* plane : scratch.sampleColour) fillHalf(plane, half, 0.0f);
             fillHalf(scratch.aovPath, half, aovSample);
             const int n = makeCameraPaths(scratch, x0, y0, w, h, offset, nullptr);
             tracePaths(scratch, n, m_config.maxDepth, RTC_INVALID_GEOMETRY_ID, false, rays, clock);
-            if (colourSample) {
-                for (int row = 0; row < kTileSize; ++row)
-                    for (int col = 0; col < kTileSize; ++col) {
-                        const int i = pairPixel(half, col, row);
-                        if constexpr (kShade) {
-                            scratch.colourPlanes[0][i] += scratch.sampleColour[i].r;
-                            scratch.colourPlanes[1][i] += scratch.sampleColour[i].g;
-                            scratch.colourPlanes[2][i] += scratch.sampleColour[i].b;
-                        } else {
-                            scratch.colourSum[i] += scratch.sampleColour[i];
-                        }
-                    }
-            }
+            if (colourSample) addHalf(scratch.colourPlanes, scratch.sampleColour, half);
         }
 
         if constexpr (!kShade) {
@@ -235,35 +242,31 @@ private:
                 const std::size_t first = rowStart(x0, y0 + row);
                 for (int col = 0; col < w; ++col)
                     m_out.bare[first + std::size_t(col)] =
-                        scratch.colourSum[pairPixel(half, col, row)].x;
+                        scratch.colourPlanes[0][pairPixel(half, col, row)];
             }
         }
 
         // The virtual images: each mirror's unmasked reflection, one level, averaged likewise.
         for (const OutputPlanes::Virtual& image : m_out.virtuals) {
             const ObjectInfo& mirror = m_state.objects[image.geomID];
-            fillHalf(scratch.colourSum, half, glm::vec3(0.0f));
+            for (float* plane : scratch.virtualSum) fillHalf(plane, half, 0.0f);
             for (int sample = 0; sample < spp; ++sample) {
-                fillHalf(scratch.sampleColour, half, glm::vec3(0.0f));
+                for (float* plane : scratch.sampleColour) fillHalf(plane, half, 0.0f);
                 fillHalf(scratch.aovPath, half, false);
                 const int n =
                     makeCameraPaths(scratch, x0, y0, w, h, m_offsets[std::size_t(sample)], &mirror);
                 tracePaths(scratch, n, 0, image.geomID, true, rays, clock);
-                for (int row = 0; row < kTileSize; ++row)
-                    for (int col = 0; col < kTileSize; ++col)
-                        scratch.colourSum[pairPixel(half, col, row)] +=
-                            scratch.sampleColour[pairPixel(half, col, row)];
+                addHalf(scratch.virtualSum, scratch.sampleColour, half);
             }
             if constexpr (kShade) {
                 const float inverseSpp = 1.0f / float(spp);
                 for (int row = 0; row < h; ++row) {
                     const std::size_t first = rowStart(x0, y0 + row);
                     for (int col = 0; col < w; ++col) {
-                        const glm::vec3 c =
-                            scratch.colourSum[pairPixel(half, col, row)] * inverseSpp;
-                        image.r[first + std::size_t(col)] = c.r;
-                        image.g[first + std::size_t(col)] = c.g;
-                        image.b[first + std::size_t(col)] = c.b;
+                        const int i = pairPixel(half, col, row);
+                        image.r[first + std::size_t(col)] = scratch.virtualSum[0][i] * inverseSpp;
+                        image.g[first + std::size_t(col)] = scratch.virtualSum[1][i] * inverseSpp;
+                        image.b[first + std::size_t(col)] = scratch.virtualSum[2][i] * inverseSpp;
                     }
                 }
             }
@@ -346,7 +349,9 @@ private:
                 const VirtualRay ray = virtualRay(camera.eye, dir, mirror->planeNormal,
                                                   mirror->planeD, p.nearLength, p.farLength);
                 if (ray.segment.empty()) {  // nothing in front of the plane: background
-                    if constexpr (kShade) scratch.sampleColour[p.pixel] = m_scene.background;
+                    if constexpr (kShade)
+                        for (int c = 0; c < 3; ++c)
+                            scratch.sampleColour[c][p.pixel] = m_scene.background[c];
                     continue;
                 }
                 p.org = ray.org;
@@ -538,10 +543,10 @@ private:
                 const bool aov = kShade && scratch.aovPath[p.pixel];
                 if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
                     if constexpr (kShade) {
-                        scratch.sampleColour[p.pixel] += p.throughput * m_scene.background;
+                        addColour(scratch.sampleColour, p.pixel, p.throughput * m_scene.background);
                         if (aov) finishBackground(scratch, p.pixel, p.depth);
                     } else {
-                        scratch.sampleColour[p.pixel].x = 0.0f;  // the bare loop's pixel write
+                        scratch.sampleColour[0][p.pixel] = 0.0f;  // the bare loop's pixel write
                     }
                     continue;
                 }
@@ -564,13 +569,14 @@ private:
                     const Segment segment =
                         secondarySegment(q.length, q.nearLength, q.farLength, m_state.epsilon);
                     if constexpr (kShade) {
-                        scratch.sampleColour[p.pixel] +=
-                            p.throughput * (1.0f - object.reflectance) * lit;
+                        addColour(scratch.sampleColour, p.pixel,
+                                  p.throughput * (1.0f - object.reflectance) * lit);
                         q.throughput = p.throughput * object.reflectance;
                     }
                     if (segment.empty()) {  // the far plane ends the path at the mirror
                         if constexpr (kShade) {
-                            scratch.sampleColour[p.pixel] += q.throughput * m_scene.background;
+                            addColour(scratch.sampleColour, p.pixel,
+                                      q.throughput * m_scene.background);
                             if (aov) finishBackground(scratch, p.pixel, q.depth);
                         }
                         continue;
@@ -604,9 +610,9 @@ private:
                                shadowRay.tfar, kMaskCaster, unsigned(k));
                     }
                 } else if constexpr (kShade) {
-                    scratch.sampleColour[p.pixel] += p.throughput * lit;
+                    addColour(scratch.sampleColour, p.pixel, p.throughput * lit);
                 } else {
-                    scratch.sampleColour[p.pixel].x = t;
+                    scratch.sampleColour[0][p.pixel] = t;
                 }
             }
             clock.end(phase);
@@ -651,14 +657,15 @@ private:
             }
             const PendingShadow& pending = scratch.pending[k];
             if constexpr (kShade) {
-                scratch.sampleColour[pending.pixel] +=
-                    occluded ? (1.0f - m_state.shadowAlpha) * pending.weighted : pending.weighted;
+                addColour(
+                    scratch.sampleColour, pending.pixel,
+                    occluded ? (1.0f - m_state.shadowAlpha) * pending.weighted : pending.weighted);
                 if (pending.aov) {
                     scratch.aov[kAovShadow][pending.pixel] = occluded ? 1.0f : 0.0f;
                     scratch.aov[kAovShadowLayers][pending.pixel] = float(layers);
                 }
             } else {
-                scratch.sampleColour[pending.pixel].x = occluded ? 1.0f : 0.0f;
+                scratch.sampleColour[0][pending.pixel] = occluded ? 1.0f : 0.0f;
             }
         }
     }
