@@ -285,8 +285,9 @@ private:
         const int y0 = ty * kTileSize;
         const int w = std::min(kPairWidth, m_scene.camera.width - x0);
         const int h = std::min(kTileSize, m_scene.camera.height - y0);
-        for (float* plane : scratch.colourPlanes)  // the sums become the averages
-            for (int i = 0; i < kPairPixels; ++i) plane[i] *= inverseSpp;
+        if (inverseSpp != 1.0f)  // the sums become the averages
+            for (float* plane : scratch.colourPlanes)
+                for (int i = 0; i < kPairPixels; ++i) plane[i] *= inverseSpp;
         float* const planes[kPairPlanes] = {
             m_out.r,        m_out.g,        m_out.b,      m_out.mirror,       m_out.bounces,
             m_out.objectId, m_out.receiver, m_out.shadow, m_out.shadowLayers, m_out.z};
@@ -373,18 +374,21 @@ private:
     /// objects with vertex normals and no texture (nearly all of them) four at a time, the
     /// same operations in the same order as shade() on SSE lanes (IEEE single precision, no
     /// contraction, so each lane rounds exactly as the scalar code), the others one by one.
-    void shadeHits(TileScratch& scratch, const Path* paths, int n) const {
+    /// Hits on a perfect mirror (reflectance 1) with reflections left are not shaded: only
+    /// its reflection shows (the colours are finite and non-negative, so 0 · lit is +0).
+    void shadeHits(TileScratch& scratch, const Path* paths, int n, int maxDepth) const {
         int fast[kTilePixels];
         int fastCount = 0;
         for (int i = 0; i < n; ++i) {
             const RTCRayHit& rh = scratch.rayhits[i];
             if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-            if (m_shadeObjects[rh.hit.geomID].simd) {
+            const ShadeObject& object = m_shadeObjects[rh.hit.geomID];
+            if (object.perfectMirror && paths[i].depth < maxDepth) continue;
+            if (object.simd) {
                 // Fetch the hit's triangle now, non-temporally: it is read once, and the BVH
                 // needs the caches more (measured: +0.01 in bench trace's ratio; the same for
                 // the normals measured worse).
-                _mm_prefetch(reinterpret_cast<const char*>(
-                                 &m_shadeObjects[rh.hit.geomID].triangles[rh.hit.primID]),
+                _mm_prefetch(reinterpret_cast<const char*>(&object.triangles[rh.hit.primID]),
                              _MM_HINT_NTA);
                 fast[fastCount++] = i;
             } else {
@@ -533,7 +537,7 @@ private:
             else
                 rays.primary += std::uint64_t(n);
 
-            if constexpr (kShade) shadeHits(scratch, paths, n);
+            if constexpr (kShade) shadeHits(scratch, paths, n, maxDepth);
 
             int nextCount = 0;
             int shadowCount = 0;
@@ -553,9 +557,14 @@ private:
                 const ObjectInfo& object = m_state.objects[rh.hit.geomID];
                 const float t = rh.ray.tfar;
                 const glm::vec3 hitPoint = p.org + t * p.dir;
-                glm::vec3 lit(0.0f);
+                // The hit's shade() from shadeHits, read where it is used (it skips some hits).
+                const auto lit = [&] {
+                    if constexpr (kShade)
+                        return glm::vec3(scratch.lit[i][0], scratch.lit[i][1], scratch.lit[i][2]);
+                    else
+                        return glm::vec3(0.0f);
+                };
                 if constexpr (kShade) {
-                    lit = glm::vec3(scratch.lit[i][0], scratch.lit[i][1], scratch.lit[i][2]);
                     if (aov && p.depth == 0)
                         scratch.aov[kAovMirror][p.pixel] = object.mirror ? 1.0f : 0.0f;
                 }
@@ -569,8 +578,11 @@ private:
                     const Segment segment =
                         secondarySegment(q.length, q.nearLength, q.farLength, m_state.epsilon);
                     if constexpr (kShade) {
-                        addColour(scratch.sampleColour, p.pixel,
-                                  p.throughput * (1.0f - object.reflectance) * lit);
+                        // A perfect mirror's surface term, 0 · lit, would add +0: shadeHits
+                        // does not shade such hits, and nothing is added.
+                        if (object.reflectance < 1.0f)
+                            addColour(scratch.sampleColour, p.pixel,
+                                      p.throughput * (1.0f - object.reflectance) * lit());
                         q.throughput = p.throughput * object.reflectance;
                     }
                     if (segment.empty()) {  // the far plane ends the path at the mirror
@@ -598,7 +610,7 @@ private:
                 if (object.shadowTested) {
                     const ShadowRay shadowRay = shadowRayTowards(*m_state.shadowLight, hitPoint);
                     const int k = shadowCount++;
-                    scratch.pending[k] = {p.pixel, aov, p.throughput * lit};
+                    scratch.pending[k] = {p.pixel, aov, p.throughput * lit()};
                     scratch.sourceGeomID[k] = rh.hit.geomID;
                     if (m_config.layers) {
                         setRayHit(scratch.shadowRayhits[k], hitPoint, shadowRay.dir,
@@ -610,7 +622,7 @@ private:
                                shadowRay.tfar, kMaskCaster, unsigned(k));
                     }
                 } else if constexpr (kShade) {
-                    addColour(scratch.sampleColour, p.pixel, p.throughput * lit);
+                    addColour(scratch.sampleColour, p.pixel, p.throughput * lit());
                 } else {
                     scratch.sampleColour[0][p.pixel] = t;
                 }
@@ -688,7 +700,8 @@ private:
 
     /// What shadeHits reads of an object, by geometry id.
     struct ShadeObject {
-        bool simd;  ///< vertex normals and no texture: shaded four at a time
+        bool simd;           ///< vertex normals and no texture: shaded four at a time
+        bool perfectMirror;  ///< a mirror of reflectance 1
         const glm::uvec3* triangles;
         const glm::vec3* normals;
         std::size_t normalCount;
@@ -702,6 +715,7 @@ private:
             const bool simd = mesh.normals.size() == mesh.positions.size() && !o.material->texture;
             const glm::vec3& a = o.material->albedo;
             objects.push_back({simd,
+                               o.mirror && o.reflectance == 1.0f,
                                mesh.triangles.data(),
                                mesh.normals.data(),
                                mesh.normals.size(),

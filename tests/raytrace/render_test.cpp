@@ -348,6 +348,20 @@ TEST(RayTracer, NestedReflectionsBetweenFacingMirrorsFollowMaxDepth) {
     }
 }
 
+TEST(RayTracer, APerfectMirrorShowsOnlyWhatItReflectsUntilTheBudgetIsSpent) {
+    // Reflectance 1: no surface term along the way, so the centre pixel is exactly the shade of
+    // the mirror where the budget ends (albedo x ambient 1, no lights).
+    const Scene scene = makeFacingMirrors(1.0f);
+    for (int maxDepth = 0; maxDepth <= 4; ++maxDepth) {
+        TraceConfig config;
+        config.maxDepth = maxDepth;
+        const Image image = trace(scene, config);
+        const glm::vec3 last = scene.materials[std::size_t(maxDepth % 2 + 1)].albedo;
+        EXPECT_EQ(rgb(image, 16, 16), last) << "depth " << maxDepth;
+        EXPECT_EQ(at(image, aov::kBounces, 16, 16), float(maxDepth));
+    }
+}
+
 TEST(RayTracer, AMirrorSeenFromBehindIsInvisibleAndReflectsNothing) {
     Scene scene = makeScene(33, 33);
     scene.camera.eye = {0.0f, 1.0f, 3.5f};
