@@ -118,8 +118,9 @@ struct TileScratch {
     unsigned sourceGeomID[kTilePixels];
     PendingShadow pending[kTilePixels];
     LayerRecord records[kTilePixels];
-    // Colours and AOVs of a tile pair as planes (pixel index as above): row r of a plane is the
-    // pair's 16 pixels of that image row, so that sums are vector adds and writes whole lines.
+    // The pair's colours and AOVs as planes (sampleColour, virtualSum, colourPlanes, aov; pixel
+    // index as above): row r of a plane is the pair's 16 pixels of that image row, so that sums
+    // are vector adds and the image is written in whole lines.
     alignas(64) float sampleColour[3][kPairPixels];  ///< one sample's r, g, b
     alignas(64) float virtualSum[3][kPairPixels];    ///< a virtual image's sums
     PixelAovs aovs[kTilePixels];
