@@ -42,14 +42,16 @@ void Image::freePlane(void* plane, std::size_t bytes) {
         munmap(plane, bytes);
 }
 
-Image::Image(int width, int height) : m_width(width), m_height(height) {
+Image::Image(int width, int height) : Image(width, height, {0.0f, 0.0f, 0.0f}) {}
+
+Image::Image(int width, int height, const std::array<float, 3>& rgb)
+    : m_width(width), m_height(height) {
     STENCILREF_CHECK_LE(0, width);
     STENCILREF_CHECK_LE(0, height);
-    for (const char* name : kColourChannels) {
-        m_names.emplace_back(name);
-        m_planes.emplace_back(pixelCount(), 0.0f);
+    for (std::size_t c = 0; c < 4; ++c) {
+        m_names.emplace_back(kColourChannels[c]);
+        m_planes.emplace_back(pixelCount(), c < 3 ? rgb[c] : 1.0f);  // opaque
     }
-    std::fill(m_planes[3].begin(), m_planes[3].end(), 1.0f);  // opaque
 }
 
 std::optional<std::size_t> Image::findChannel(const std::string& name) const {

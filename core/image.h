@@ -3,6 +3,7 @@
 /// docs/aov.md) and string metadata. Pixel (x, y) has row 0 at the top of the image, as in every
 /// image file stencilref writes. Colour is linear RGB; PNG output is encoded to sRGB 8-bit.
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <map>
@@ -27,6 +28,8 @@ public:
     Image() = default;
     /// A width × height image with R, G, B = 0 and A = 1.
     Image(int width, int height);
+    /// A width × height image with R, G, B = `rgb` (linear) and A = 1.
+    Image(int width, int height, const std::array<float, 3>& rgb);
 
     int width() const { return m_width; }
     int height() const { return m_height; }

@@ -70,11 +70,14 @@ Image Tracer::render(const TraceConfig& config, TraceStats* stats) const {
     const scenes::Scene& scene = *state.scene;
     const scenes::Camera& camera = scene.camera;
 
-    Image image(camera.width, camera.height);
+    // Every plane starts out holding what the tile loop leaves where a pixel sees only the
+    // background, and the loop skips writing lines that hold just that: the colour planes the
+    // background colour, the AOVs their defaults. Channels are added first and their planes
+    // taken afterwards (adding may reallocate).
+    Image image(camera.width, camera.height,
+                {scene.background.r, scene.background.g, scene.background.b});
     OutputPlanes out;
     out.width = camera.width;
-    // Channels are added first and their planes taken afterwards (adding may reallocate).
-    // Filled with what the tile loop leaves where nothing is set (it skips writing such lines).
     const std::size_t mirror = image.addChannel(aov::kMirror, aovDefault(kAovMirror));
     const std::size_t bounces = image.addChannel(aov::kBounces, aovDefault(kAovBounces));
     const std::size_t objectId = image.addChannel(aov::kObjectId, aovDefault(kAovObjectId));

@@ -278,9 +278,10 @@ private:
     /// A full row of a pair is 16 floats, one whole cache line of each plane where the row
     /// starts on a line (Image aligns planes, so every row of a width that is a multiple of
     /// 16): written with streaming stores, which skip reading the line first and keep the
-    /// image out of the caches that the BVH needs; an AOV line that holds only aovDefault()
-    /// is not written at all, since the image was created holding it. Other rows (image
-    /// edges) take ordinary stores. forEachTilePair fences the streaming stores per task.
+    /// image out of the caches that the BVH needs; a line that holds only its plane's fill
+    /// (the background colour, an AOV's aovDefault()) is not written at all, since render()
+    /// created the image holding it. Other rows (image edges) take ordinary stores.
+    /// forEachTilePair fences the streaming stores per task.
     void writePair(TileScratch& scratch, int px, int ty, float inverseSpp) const {
         const int x0 = px * kPairWidth;
         const int y0 = ty * kTileSize;
@@ -296,11 +297,12 @@ private:
             if (!planes[c]) continue;  // shadowLayers without TraceConfig::layers
             const bool aov = c >= 3;
             const float* plane = aov ? scratch.aov[c - 3] : scratch.colourPlanes[c];
+            const float fill = aov ? aovDefault(c - 3) : m_scene.background[c];
             for (int row = 0; row < h; ++row) {
                 float* dst = planes[c] + rowStart(x0, y0 + row);
                 const float* src = plane + row * kPairWidth;
                 if (w == kPairWidth && reinterpret_cast<std::uintptr_t>(dst) % 64 == 0) {
-                    if (aov && holdsOnly(src, aovDefault(c - 3))) continue;
+                    if (holdsOnly(src, fill)) continue;
                     for (int q = 0; q < kPairWidth; q += 4)
                         _mm_stream_ps(dst + q, _mm_load_ps(src + q));
                 } else {

@@ -192,6 +192,16 @@ TEST(Image, NewImageIsBlackAndOpaque) {
     }
 }
 
+TEST(Image, NewImageCanStartWithAColourAndIsOpaque) {
+    const Image image(2, 3, {0.25f, 0.5f, 2.0f});
+    ASSERT_EQ(image.channelNames(), (std::vector<std::string>{"R", "G", "B", "A"}));
+    const float expected[4] = {0.25f, 0.5f, 2.0f, 1.0f};
+    for (std::size_t c = 0; c < 4; ++c) {
+        ASSERT_EQ(image.channel(c).size(), 6u);
+        for (const float v : image.channel(c)) EXPECT_EQ(v, expected[c]);
+    }
+}
+
 // Renderers stream whole cache lines into the planes: every plane starts on a 64-byte line,
 // both the small ones (heap) and those of 1 MiB and more (mapped), and copies and moves keep
 // their contents.
