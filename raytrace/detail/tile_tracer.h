@@ -129,7 +129,9 @@ struct TileScratch {
     alignas(64) float aov[kAovCount][kPairPixels];
 };
 
-/// The image planes a tile writes (null where not wanted). Row 0 at the top.
+/// The image planes a tile writes (null where not wanted), which must start out holding their
+/// fill values: the background colour, aovDefault() (writePair skips lines holding them). Row
+/// 0 at the top.
 struct OutputPlanes {
     int width = 0;
     float* r = nullptr;
