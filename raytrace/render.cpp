@@ -78,14 +78,10 @@ Image Tracer::render(const TraceConfig& config, TraceStats* stats) const {
                 {scene.background.r, scene.background.g, scene.background.b});
     OutputPlanes out;
     out.width = camera.width;
-    const std::size_t mirror = image.addChannel(aov::kMirror, aovDefault(kAovMirror));
-    const std::size_t bounces = image.addChannel(aov::kBounces, aovDefault(kAovBounces));
-    const std::size_t objectId = image.addChannel(aov::kObjectId, aovDefault(kAovObjectId));
-    const std::size_t receiver = image.addChannel(aov::kReceiver, aovDefault(kAovReceiver));
-    const std::size_t shadow = image.addChannel(aov::kShadow, aovDefault(kAovShadow));
-    const std::size_t layers =
-        config.layers ? image.addChannel(aov::kShadowLayers, aovDefault(kAovShadowLayers)) : 0;
-    const std::size_t z = image.addChannel(aov::kZ, aovDefault(kAovZ));
+    const auto wanted = [&](int a) { return a != kAovShadowLayers || config.layers; };
+    std::size_t channels[kPairPlanes] = {0, 1, 2};  // R, G, B, then the AOVs as added
+    for (int a = 0; a < kAovCount; ++a)
+        if (wanted(a)) channels[3 + a] = image.addChannel(kAovChannels[a], aovDefault(a));
     struct VirtualChannels {
         unsigned geomID;
         std::size_t r, g, b;
@@ -99,16 +95,8 @@ Image Tracer::render(const TraceConfig& config, TraceStats* stats) const {
                                     image.addChannel(aov::virtualChannel(id, 'G')),
                                     image.addChannel(aov::virtualChannel(id, 'B'))});
             }
-    out.r = image.channel(0).data();
-    out.g = image.channel(1).data();
-    out.b = image.channel(2).data();
-    out.mirror = image.channel(mirror).data();
-    out.bounces = image.channel(bounces).data();
-    out.objectId = image.channel(objectId).data();
-    out.receiver = image.channel(receiver).data();
-    out.shadow = image.channel(shadow).data();
-    out.shadowLayers = config.layers ? image.channel(layers).data() : nullptr;
-    out.z = image.channel(z).data();
+    for (int c = 0; c < kPairPlanes; ++c)
+        if (c < 3 || wanted(c - 3)) out.planes[c] = image.channel(channels[c]).data();
     for (const VirtualChannels& v : virtuals)
         out.virtuals.push_back({v.geomID, image.channel(v.r).data(), image.channel(v.g).data(),
                                 image.channel(v.b).data()});

@@ -13,6 +13,7 @@
 
 #include <cmath>
 
+#include "core/aov.h"
 #include "raytrace/detail/embree.h"
 #include "scenes/texture.h"
 
@@ -85,6 +86,11 @@ enum AovPlane {
     kAovCount
 };
 
+/// The image channel of each AovPlane.
+inline constexpr const char* kAovChannels[kAovCount] = {
+    aov::kMirror, aov::kBounces,      aov::kObjectId, aov::kReceiver,
+    aov::kShadow, aov::kShadowLayers, aov::kZ};
+
 /// The value of AOV plane `a` where nothing sets it (PixelAovs' defaults). Tracer::render
 /// creates the image's AOV channels filled with it, and writePair skips rows that hold it.
 inline float aovDefault(int a) { return a == kAovZ ? kInfinity : 0.0f; }
@@ -134,16 +140,7 @@ struct TileScratch {
 /// 0 at the top.
 struct OutputPlanes {
     int width = 0;
-    float* r = nullptr;
-    float* g = nullptr;
-    float* b = nullptr;
-    float* mirror = nullptr;
-    float* bounces = nullptr;
-    float* objectId = nullptr;
-    float* receiver = nullptr;
-    float* shadow = nullptr;
-    float* shadowLayers = nullptr;
-    float* z = nullptr;
+    float* planes[kPairPlanes] = {};  ///< R, G, B, then the AOVs in AovPlane order
     struct Virtual {
         unsigned geomID;
         float* r;
@@ -292,16 +289,13 @@ private:
         if (inverseSpp != 1.0f)  // the sums become the averages
             for (float* plane : scratch.colourPlanes)
                 for (int i = 0; i < kPairPixels; ++i) plane[i] *= inverseSpp;
-        float* const planes[kPairPlanes] = {
-            m_out.r,        m_out.g,        m_out.b,      m_out.mirror,       m_out.bounces,
-            m_out.objectId, m_out.receiver, m_out.shadow, m_out.shadowLayers, m_out.z};
         for (int c = 0; c < kPairPlanes; ++c) {
-            if (!planes[c]) continue;  // shadowLayers without TraceConfig::layers
+            if (!m_out.planes[c]) continue;  // shadowLayers without TraceConfig::layers
             const bool aov = c >= 3;
             const float* plane = aov ? scratch.aov[c - 3] : scratch.colourPlanes[c];
             const float fill = aov ? aovDefault(c - 3) : m_scene.background[c];
             for (int row = 0; row < h; ++row) {
-                float* dst = planes[c] + rowStart(x0, y0 + row);
+                float* dst = m_out.planes[c] + rowStart(x0, y0 + row);
                 const float* src = plane + row * kPairWidth;
                 if (w == kPairWidth && reinterpret_cast<std::uintptr_t>(dst) % 64 == 0) {
                     if (holdsOnly(src, fill)) continue;
