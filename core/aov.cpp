@@ -6,8 +6,45 @@ namespace stencilref {
 
 namespace aov {
 
+// The table is indexed by Aov: each row must sit at its own enumerator.
+static_assert([] {
+    for (std::size_t i = 0; i < kAovTable.size(); ++i)
+        if (std::size_t(kAovTable[i].aov) != i) return false;
+    return true;
+}());
+static_assert(kSharedAovCount == int(Aov::Stencil));
+
 std::string virtualChannel(int mirrorObjectId, char component) {
     return fmt::format("virtual{}.{}", mirrorObjectId, component);
+}
+
+std::string formatFloat(float value) {
+    // fmt's default float format is the shortest decimal that round-trips (Dragonbox).
+    return fmt::format("{}", value);
+}
+
+std::string formatOffsets(std::span<const glm::vec2> offsets) {
+    std::string text;
+    for (const glm::vec2& offset : offsets) {
+        if (!text.empty()) text += ';';
+        text += formatFloat(offset.x) + ',' + formatFloat(offset.y);
+    }
+    return text;
+}
+
+void writeCommonMetadata(std::map<std::string, std::string>& metadata,
+                         const Provenance& provenance) {
+    metadata[kMetaRenderer] = provenance.renderer;
+    metadata[kMetaSpp] = std::to_string(provenance.spp);
+    metadata[kMetaOffsets] = formatOffsets(provenance.sampleOffsets);
+    metadata[kMetaMaxDepth] = std::to_string(provenance.maxDepth);
+    metadata[kMetaLayers] = provenance.layers ? "on" : "off";
+    metadata[kMetaSceneFile] = provenance.sceneFile;
+    metadata[kMetaSceneHash] = provenance.sceneHash;
+    metadata[kMetaShadowAlpha] =
+        provenance.shadowAlpha ? formatFloat(*provenance.shadowAlpha) : kNoShadow;
+    metadata[kMetaToolVersion] = toolVersion();
+    metadata[kMetaCpuIsa] = cpuIsa();
 }
 
 }  // namespace aov
@@ -27,16 +64,6 @@ std::string cpuIsa() {
 #else
     return "generic";
 #endif
-}
-
-std::string formatOffsets(std::span<const glm::vec2> offsets) {
-    // 9 significant digits are enough to read every float back exactly (%.9g, as printf).
-    std::string text;
-    for (const glm::vec2& offset : offsets) {
-        if (!text.empty()) text += ';';
-        text += fmt::format("{:.9g},{:.9g}", double(offset.x), double(offset.y));
-    }
-    return text;
 }
 
 }  // namespace stencilref

@@ -817,26 +817,26 @@ struct Rasterizer::Impl {
     }
 
     void writeMetadata(Image& image, const RasterConfig& c, const std::vector<glm::vec2>& offsets) {
+        aov::Provenance provenance;
+        provenance.renderer = "raster";
+        provenance.spp = c.spp;
+        provenance.sampleOffsets = offsets;
+        provenance.maxDepth = 1;
+        provenance.layers = true;
+        provenance.sceneFile = scene.path.string();
+        provenance.sceneHash = scene.contentHash;
+        if (scene.shadow) provenance.shadowAlpha = scene.shadow->alpha;
         auto& m = image.metadata();
-        m[aov::kMetaRenderer] = "raster";
+        aov::writeCommonMetadata(m, provenance);
         m[aov::kMetaVariant] = variantName(c.variant);
         std::string toggles;
         for (const std::string& t : protections.disabledNames())
             toggles += (toggles.empty() ? "" : ",") + t;
         m[aov::kMetaToggles] = toggles;
-        m[aov::kMetaSpp] = std::to_string(c.spp);
-        m[aov::kMetaOffsets] = formatOffsets(offsets);
-        m[aov::kMetaMaxDepth] = "1";
-        m[aov::kMetaLayers] = "on";
-        m[aov::kMetaSceneFile] = scene.path.string();
-        m[aov::kMetaSceneHash] = scene.contentHash;
-        m[aov::kMetaShadowAlpha] = scene.shadow ? fmt::format("{}", scene.shadow->alpha) : "";
-        m[aov::kMetaToolVersion] = toolVersion();
         m[aov::kMetaGlRenderer] = context.info().renderer;
         m[aov::kMetaGlVersion] = context.info().version;
         m[aov::kMetaMesaVersion] = context.info().mesaVersion;
         m[aov::kMetaLlvmVersion] = context.info().llvmVersion;
-        m[aov::kMetaCpuIsa] = cpuIsa();
     }
 };
 

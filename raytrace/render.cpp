@@ -106,19 +106,19 @@ Image Tracer::render(const TraceConfig& config, TraceStats* stats) const {
     state.device.throwIfError("tracing");
     if (stats) *stats = local;
 
+    const std::vector<glm::vec2> offsets = scenes::sampleOffsets(config.spp);
+    aov::Provenance provenance;
+    provenance.renderer = "raytrace";
+    provenance.spp = config.spp;
+    provenance.sampleOffsets = offsets;
+    provenance.maxDepth = config.maxDepth;
+    provenance.layers = config.layers;
+    provenance.sceneFile = scene.path.string();
+    provenance.sceneHash = scene.contentHash;
+    if (scene.shadow) provenance.shadowAlpha = scene.shadow->alpha;
     auto& meta = image.metadata();
-    meta[aov::kMetaRenderer] = "raytrace";
-    meta[aov::kMetaSpp] = fmt::format("{}", config.spp);
-    meta[aov::kMetaOffsets] = formatOffsets(scenes::sampleOffsets(config.spp));
-    meta[aov::kMetaMaxDepth] = fmt::format("{}", config.maxDepth);
-    meta[aov::kMetaLayers] = config.layers ? "on" : "off";
-    meta[aov::kMetaSceneFile] = scene.path.string();
-    meta[aov::kMetaSceneHash] = scene.contentHash;
-    meta[aov::kMetaShadowAlpha] =
-        scene.shadow ? fmt::format("{:.9g}", double(scene.shadow->alpha)) : std::string("none");
-    meta[aov::kMetaToolVersion] = toolVersion();
+    aov::writeCommonMetadata(meta, provenance);
     meta[aov::kMetaEmbreeVersion] = embreeVersion();
-    meta[aov::kMetaCpuIsa] = cpuIsa();
     return image;
 }
 

@@ -1,4 +1,5 @@
 stencilref_add_test(core
+    aov_test.cpp
     image_test.cpp
 )
 target_link_libraries(core_test PRIVATE stencilref::core)

@@ -590,53 +590,5 @@ TEST_F(ImageFileTest, ReadingATruncatedExrFails) {
     EXPECT_THROW((void)readImage(path), Error);
 }
 
-// ---------------------------------------------------------------------------------------------
-// AOV names and metadata helpers
-
-TEST(Aov, VirtualChannelNames) {
-    EXPECT_EQ(aov::virtualChannel(3, 'R'), "virtual3.R");
-    EXPECT_EQ(aov::virtualChannel(12, 'B'), "virtual12.B");
-}
-
-TEST(Aov, ToolVersionIsSemantic) {
-    // MAJOR.MINOR.PATCH, digits only (checked by hand: std::regex trips GCC 12's
-    // -Wmaybe-uninitialized under the sanitizers).
-    const std::string version = toolVersion();
-    int dots = 0;
-    bool digitBeforeEachDot = true;
-    for (std::size_t i = 0; i < version.size(); ++i) {
-        if (version[i] == '.') {
-            ++dots;
-            digitBeforeEachDot = digitBeforeEachDot && i > 0 && version[i - 1] != '.';
-        } else {
-            EXPECT_TRUE(version[i] >= '0' && version[i] <= '9') << version;
-        }
-    }
-    EXPECT_EQ(dots, 2) << version;
-    EXPECT_TRUE(digitBeforeEachDot && !version.empty() && version.back() != '.') << version;
-}
-
-TEST(Aov, CpuIsaIsOneOfTheKnownNames) {
-    const std::set<std::string> known = {"avx512", "avx2", "avx", "sse4.2", "sse2", "generic"};
-    EXPECT_TRUE(known.contains(cpuIsa())) << cpuIsa();
-    EXPECT_EQ(cpuIsa(), cpuIsa());
-}
-
-TEST(Aov, FormatOffsetsMatchesPrintfG9) {
-    EXPECT_EQ(formatOffsets({}), "");
-    const std::vector<glm::vec2> one = {{0.5f, 0.5f}};
-    EXPECT_EQ(formatOffsets(one), "0.5,0.5");
-    const std::vector<glm::vec2> several = {{0.125f, 0.1f}, {1.0f / 3.0f, 0.0f}, {0.875f, 0.625f}};
-    std::string expected;
-    char buffer[64];
-    for (const glm::vec2& o : several) {
-        std::snprintf(buffer, sizeof buffer, "%s%.9g,%.9g", expected.empty() ? "" : ";",
-                      double(o.x), double(o.y));
-        expected += buffer;
-    }
-    EXPECT_EQ(formatOffsets(several), expected);
-    EXPECT_EQ(expected, "0.125,0.100000001;0.333333343,0;0.875,0.625");
-}
-
 }  // namespace
 }  // namespace stencilref

@@ -568,7 +568,7 @@ TEST(RayTracer, MetadataNamesTheRendererAndItsSettings) {
     EXPECT_EQ(m.at(aov::kMetaLayers), "on");
     EXPECT_EQ(m.at(aov::kMetaShadowAlpha), "0.5");
     EXPECT_EQ(m.at(aov::kMetaEmbreeVersion), embreeVersion());
-    EXPECT_EQ(m.at(aov::kMetaOffsets), formatOffsets(scenes::sampleOffsets(2)));
+    EXPECT_EQ(m.at(aov::kMetaOffsets), aov::formatOffsets(scenes::sampleOffsets(2)));
     EXPECT_FALSE(m.at(aov::kMetaCpuIsa).empty());
     EXPECT_FALSE(m.at(aov::kMetaToolVersion).empty());
 }
