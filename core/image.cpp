@@ -243,20 +243,24 @@ void writeImage(const Image& image, const std::filesystem::path& path) {
     });
 }
 
-Image readImage(const std::filesystem::path& path) {
+Image readImage(const std::filesystem::path& path, int maxSide, const char* what) {
     const std::string file = path.string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
-        throw Error(file, std::filesystem::exists(path, ec)
-                              ? "cannot read image: not a regular file"
-                              : "cannot read image: no such file");
+        throw Error(file, fmt::format("cannot read {}: {}", what,
+                                      std::filesystem::exists(path, ec) ? "not a regular file"
+                                                                        : "no such file"));
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
-    if (!in) throw Error(file, "cannot read image: " + oiioError<OIIO::ImageInput>(nullptr));
+    if (!in)
+        throw Error(file,
+                    fmt::format("cannot read {}: {}", what, oiioError<OIIO::ImageInput>(nullptr)));
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.depth > 1 || spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-        throw Error(file,
-                    fmt::format("cannot read image: unsupported size {}×{}×{} with {} channels",
-                                spec.width, spec.height, spec.depth, spec.nchannels));
+        throw Error(file, fmt::format("cannot read {}: unsupported size {}×{}×{} with {} channels",
+                                      what, spec.width, spec.height, spec.depth, spec.nchannels));
+    if (spec.width > maxSide || spec.height > maxSide)
+        throw Error(file, fmt::format("cannot read {}: {}×{} pixels, at most {} a side", what,
+                                      spec.width, spec.height, maxSide));
 
     // Where each channel of the file goes: R, G, B, A keep slots 0..3; a grey file ("Y")
     // fills R, G and B; every other channel follows in byte-wise name order, which is the order
@@ -272,7 +276,7 @@ Image readImage(const std::filesystem::path& path) {
     }
     std::sort(extras.begin(), extras.end());
     if (std::adjacent_find(extras.begin(), extras.end()) != extras.end())
-        throw Error(file, "cannot read image: two channels have the same name");
+        throw Error(file, fmt::format("cannot read {}: two channels have the same name", what));
 
     Image image(spec.width, spec.height);
     for (const std::string& name : extras) image.addChannel(name);
@@ -295,7 +299,7 @@ Image readImage(const std::filesystem::path& path) {
         const std::size_t y1 = std::min(y0 + strip, std::size_t(spec.height));
         if (!in->read_scanlines(0, 0, spec.y + int(y0), spec.y + int(y1), 0, 0, spec.nchannels,
                                 OIIO::TypeDesc::FLOAT, interleaved.data()))
-            throw Error(file, "cannot read image: " + oiioError(in.get()));
+            throw Error(file, fmt::format("cannot read {}: {}", what, oiioError(in.get())));
         for (std::size_t c = 0; c < fileChannels; ++c) {
             for (const std::size_t target : targets[c]) {
                 const std::span<float> plane = image.channel(target);

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 #include <span>
@@ -93,8 +94,11 @@ void writeImage(const Image& image, const std::filesystem::path& path);
 /// Reads an EXR (every channel, as float, and the `stencilref:` metadata) or a PNG/other 8-bit
 /// file (decoded from sRGB to linear). Channels come back as R, G, B, A (A = 1 when the file has
 /// none; a grey file's Y fills R, G and B), then the others sorted byte-wise by name, the order
-/// OpenEXR stores them in, whatever order they were written in. Throws stencilref::Error.
-Image readImage(const std::filesystem::path& path);
+/// OpenEXR stores them in, whatever order they were written in. A file wider or taller than
+/// `maxSide` pixels is refused before its pixels are read. Throws stencilref::Error, whose
+/// messages start with "cannot read <what>" (`what` names the file's role: "image", "texture").
+Image readImage(const std::filesystem::path& path, int maxSide = std::numeric_limits<int>::max(),
+                const char* what = "image");
 
 /// sRGB transfer function (IEC 61966-2-1), component-wise on [0, 1].
 float linearToSrgb(float linear);

@@ -13,5 +13,5 @@ add_library(stencilref_scenes
 add_library(stencilref::scenes ALIAS stencilref_scenes)
 target_link_libraries(stencilref_scenes
     PUBLIC stencilref::core glm::glm
-    PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO
+    PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader
             stencilref::warnings)

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "scenes/limits.h"
 #include "scenes/meshes.h"
 #include "scenes/scenes.h"
 
@@ -20,8 +21,6 @@ namespace {
 using nlohmann::json;
 
 // Bounds on "absurd" values: far beyond any sensible scene, well inside float range.
-constexpr double kMaxCoordinate = 1e6;
-constexpr double kMaxColour = 1e4;
 
 std::size_t editDistance(const std::string& a, const std::string& b) {
     std::vector<std::size_t> row(b.size() + 1);
@@ -201,8 +200,8 @@ Camera readCamera(const Reader& r, const json& j) {
             float(r.number(j["near"], at(p, "near"), 1e-9, kMaxCoordinate, "a positive number"));
     if (j.contains("far"))
         c.farClip = float(r.number(j["far"], at(p, "far"), 1e-9, 1e9, "a positive number"));
-    if (j.contains("width")) c.width = r.integer(j["width"], at(p, "width"), 1, 16384);
-    if (j.contains("height")) c.height = r.integer(j["height"], at(p, "height"), 1, 16384);
+    if (j.contains("width")) c.width = r.integer(j["width"], at(p, "width"), 1, kMaxImageSide);
+    if (j.contains("height")) c.height = r.integer(j["height"], at(p, "height"), 1, kMaxImageSide);
     if (!(c.farClip > c.nearClip))
         r.fail(at(p, "far"), fmt::format("expected a number greater than near ({}), got {}",
                                          c.nearClip, c.farClip));
@@ -313,8 +312,10 @@ Mesh readMesh(const Reader& r, const json& j, const std::string& p,
             const json& d = j["divisions"];
             const std::string q = at(p, "divisions");
             if (!d.is_array() || d.size() != 2)
-                r.fail(q, fmt::format("expected 2 integers in 1..4096, got {}", shown(d)));
-            divisions = {r.integer(d[0], q + "/0", 1, 4096), r.integer(d[1], q + "/1", 1, 4096)};
+                r.fail(q, fmt::format("expected 2 integers in 1..{}, got {}", kMaxDivisions,
+                                      shown(d)));
+            divisions = {r.integer(d[0], q + "/0", 1, kMaxDivisions),
+                         r.integer(d[1], q + "/1", 1, kMaxDivisions)};
         }
         return makeGrid(j.contains("size") ? size2(j["size"], at(p, "size")) : glm::vec2(1.0f),
                         divisions);
@@ -325,7 +326,8 @@ Mesh readMesh(const Reader& r, const json& j, const std::string& p,
         int segments = 32;
         if (j.contains("radius"))
             radius = float(r.number(j["radius"], at(p, "radius"), 1e-9, kMaxCoordinate, sizeText));
-        if (j.contains("segments")) segments = r.integer(j["segments"], at(p, "segments"), 3, 4096);
+        if (j.contains("segments"))
+            segments = r.integer(j["segments"], at(p, "segments"), 3, kMaxDivisions);
         return makeSphere(radius, segments);
     }
     if (type == "teapot") {

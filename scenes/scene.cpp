@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "scenes/limits.h"
 #include "scenes/matrices.h"
 #include "scenes/scenes.h"
 
@@ -104,6 +105,23 @@ namespace {
 
 std::string lightPointer(int index) { return fmt::format("/lights/{}", index); }
 
+/// The invariants of Mesh that the renderers rely on without checking again.
+void validateMesh(const Mesh& mesh, const std::string& where, const std::string& pointer) {
+    const std::size_t n = mesh.positions.size();
+    if (mesh.normals.size() != n || mesh.uvs.size() != n)
+        throw Error(where, pointer,
+                    fmt::format("expected one normal and one uv per vertex: {} positions, {} "
+                                "normals, {} uvs",
+                                n, mesh.normals.size(), mesh.uvs.size()));
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const glm::uvec3& tri = mesh.triangles[t];
+        if (tri.x >= n || tri.y >= n || tri.z >= n)
+            throw Error(where, pointer,
+                        fmt::format("triangle {} indexes vertex {}, the mesh has {}", t,
+                                    std::max({tri.x, tri.y, tri.z}), n));
+    }
+}
+
 }  // namespace
 
 void validateScene(const Scene& scene, const std::string& where) {
@@ -113,12 +131,12 @@ void validateScene(const Scene& scene, const std::string& where) {
     };
     if (!finite3(c.eye) || !finite3(c.target) || !finite3(c.up))
         throw Error(where, "/camera", "eye, target and up must be finite");
-    if (c.width < 1 || c.width > 16384)
+    if (c.width < 1 || c.width > kMaxImageSide)
         throw Error(where, "/camera/width",
-                    fmt::format("expected an integer in 1..16384, got {}", c.width));
-    if (c.height < 1 || c.height > 16384)
+                    fmt::format("expected an integer in 1..{}, got {}", kMaxImageSide, c.width));
+    if (c.height < 1 || c.height > kMaxImageSide)
         throw Error(where, "/camera/height",
-                    fmt::format("expected an integer in 1..16384, got {}", c.height));
+                    fmt::format("expected an integer in 1..{}, got {}", kMaxImageSide, c.height));
     if (!(c.fovYDeg > 0.0f && c.fovYDeg < 180.0f))
         throw Error(where, "/camera/fov_y_deg",
                     fmt::format("expected a number of degrees in (0, 180), got {}", c.fovYDeg));
@@ -151,6 +169,7 @@ void validateScene(const Scene& scene, const std::string& where) {
                         "an object cannot be both a mirror and a receiver");
         if (o.material < 0 || std::size_t(o.material) >= scene.materials.size())
             throw Error(where, fmt::format("/objects/{}/material", i), "undefined material");
+        validateMesh(o.mesh, where, fmt::format("/objects/{}/mesh", i));
     }
     if (!scene.shadow) return;
     const ShadowSettings& s = *scene.shadow;
@@ -183,6 +202,17 @@ void validateScene(const Scene& scene, const std::string& where) {
                             s.light, light.type == LightType::Point ? "lies in" : "is parallel to",
                             o.name, i));
     }
+}
+
+void checkRenderLimits(const RenderLimits& limits) {
+    if (limits.spp < 1 || limits.spp > kMaxSpp)
+        throw Error("",
+                    fmt::format("samples per pixel must be in 1..{}, got {}", kMaxSpp, limits.spp));
+    if (limits.maxDepth < 0 || limits.maxDepth > kMaxMirrorDepth)
+        throw Error("", fmt::format("the mirror depth must be in 0..{}, got {}", kMaxMirrorDepth,
+                                    limits.maxDepth));
+    if (limits.threads < 0)
+        throw Error("", fmt::format("the thread count must be >= 0, got {}", limits.threads));
 }
 
 }  // namespace stencilref::scenes

@@ -3,10 +3,9 @@
 #include <cmath>
 #include <memory>
 
-#include <OpenImageIO/imageio.h>
-
 #include "core/error.h"
 #include "core/image.h"
+#include "scenes/limits.h"
 #include "scenes/texture.h"
 
 namespace stencilref::scenes {
@@ -16,33 +15,25 @@ Texture loadTexture(const std::filesystem::path& path) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
         throw Error(name, "texture file does not exist or is not a regular file");
-    auto input = OIIO::ImageInput::open(name);
-    if (!input) throw Error(name, "cannot read texture: " + OIIO::geterror());
-    const OIIO::ImageSpec& spec = input->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.width > 16384 || spec.height > 16384)
-        throw Error(name, "texture size must be 1..16384 pixels a side");
-    const int channels = spec.nchannels;
-    std::vector<float> pixels(std::size_t(spec.width) * spec.height * channels);
-    if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data()))
-        throw Error(name, "cannot decode texture: " + input->geterror());
-    // Integer files (PNG) hold sRGB-encoded colour; float files are linear already.
-    const bool srgb = !spec.format.is_floating_point();
+    // readImage decodes integer files (PNG) from sRGB and keeps float files (EXR) linear.
+    const Image image = readImage(path, kMaxImageSide, "texture");
+    const std::span<const float> r = image.channel(0), g = image.channel(1), b = image.channel(2);
 
     Texture texture;
     texture.path = path;
-    texture.width = spec.width;
-    texture.height = spec.height;
-    texture.texels.resize(std::size_t(spec.width) * spec.height);
-    for (int y = 0; y < spec.height; ++y) {
+    texture.width = image.width();
+    texture.height = image.height();
+    texture.texels.resize(image.pixelCount());
+    const std::size_t width = std::size_t(image.width());
+    for (std::size_t y = 0; y < std::size_t(image.height()); ++y) {
         // File row 0 is the top of the image (v = 1); texel row 0 is the bottom (v = 0).
-        const int t = spec.height - 1 - y;
-        for (int x = 0; x < spec.width; ++x) {
-            const float* p = &pixels[(std::size_t(y) * spec.width + x) * channels];
-            glm::vec3 c = channels >= 3 ? glm::vec3(p[0], p[1], p[2]) : glm::vec3(p[0]);
-            if (srgb) c = {srgbToLinear(c.r), srgbToLinear(c.g), srgbToLinear(c.b)};
+        const std::size_t t = std::size_t(image.height()) - 1 - y;
+        for (std::size_t x = 0; x < width; ++x) {
+            const std::size_t i = y * width + x;
+            const glm::vec3 c(r[i], g[i], b[i]);
             if (!std::isfinite(c.r) || !std::isfinite(c.g) || !std::isfinite(c.b))
                 throw Error(name, "texture has a non-finite texel");
-            texture.texels[std::size_t(t) * spec.width + x] = c;
+            texture.texels[t * width + x] = c;
         }
     }
     return texture;

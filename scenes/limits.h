@@ -1,0 +1,31 @@
+#pragma once
+/// Every limit of the scene model and of the render settings, named once (docs/limits.md lists
+/// them for users). The parser, both renderers and the CLI check against these constants.
+
+namespace stencilref::scenes {
+
+/// The most pixels on a side of an image or a texture.
+inline constexpr int kMaxImageSide = 16384;
+/// The most samples per pixel (scenes::sampleOffsets, both renderers).
+inline constexpr int kMaxSpp = 4096;
+/// The most mirror reflections per path of the ray tracer (the rasterizer draws one).
+inline constexpr int kMaxMirrorDepth = 64;
+/// The largest magnitude of a coordinate, a size or a scale in a scene file.
+inline constexpr double kMaxCoordinate = 1e6;
+/// The largest linear colour component (albedo, light colour, ambient, background).
+inline constexpr double kMaxColour = 1e4;
+/// The most divisions on a side of a grid, and segments of a sphere.
+inline constexpr int kMaxDivisions = 4096;
+
+/// The settings both renderers take, checked alike.
+struct RenderLimits {
+    int spp = 1;       ///< samples per pixel, 1..kMaxSpp
+    int maxDepth = 1;  ///< mirror reflections, 0..kMaxMirrorDepth
+    int threads = 0;   ///< worker threads, >= 0 (0 = one per core)
+};
+
+/// Throws stencilref::Error naming the setting ("samples per pixel", "mirror depth", "threads")
+/// and its range when one is out of range. Libraries name settings, not CLI flags.
+void checkRenderLimits(const RenderLimits& limits);
+
+}  // namespace stencilref::scenes
