@@ -8,6 +8,9 @@ cd "$root"
 
 bash scripts/install-deps.sh
 
+echo "== repository check (no references outside it, Markdown links resolve)"
+bash scripts/check-repo.sh
+
 echo "== format check (clang-format --dry-run -Werror)"
 git ls-files -- '*.cpp' '*.h' | xargs clang-format --dry-run -Werror
 

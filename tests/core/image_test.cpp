@@ -590,5 +590,18 @@ TEST_F(ImageFileTest, ReadingATruncatedExrFails) {
     EXPECT_THROW((void)readImage(path), Error);
 }
 
+TEST_F(ImageFileTest, FileLargerThanTheLimitIsRefusedNamingBothSizes) {
+    const fs::path path = dir() / "wide.exr";
+    writeImage(makeNumberedImage(40, 30, {}), path);
+    EXPECT_EQ(readImage(path, 40).width(), 40);
+    try {
+        (void)readImage(path, 39, "texture");
+        ADD_FAILURE() << "a 40-pixel-wide file was read with a limit of 39";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), path.string());
+        EXPECT_EQ(e.message(), "cannot read texture: 40×30 pixels, at most 39 a side");
+    }
+}
+
 }  // namespace
 }  // namespace stencilref

@@ -3,10 +3,12 @@
 #include <filesystem>
 #include <fstream>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "scenes/limits.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::scenes {
@@ -336,6 +338,57 @@ TEST(SceneFile, EveryBundledSceneLoads) {
         ++count;
     }
     EXPECT_GE(count, 3);
+}
+
+TEST(ValidateScene, SceneBuiltInCodeNeedsOneNormalAndUvPerVertex) {
+    Scene scene = parse(validScene());
+    Mesh& mesh = scene.objects[2].mesh;
+    mesh.normals.pop_back();
+    try {
+        validateScene(scene, "built in code");
+        ADD_FAILURE() << "a mesh with a missing normal was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "built in code");
+        EXPECT_EQ(e.location(), "/objects/2/mesh");
+        EXPECT_EQ(e.message(), fmt::format("expected one normal and one uv per vertex: {} "
+                                           "positions, {} normals, {} uvs",
+                                           mesh.positions.size(), mesh.positions.size() - 1,
+                                           mesh.positions.size()));
+    }
+}
+
+TEST(ValidateScene, TriangleIndexBeyondTheVerticesIsRefused) {
+    Scene scene = parse(validScene());
+    Mesh& mesh = scene.objects[0].mesh;
+    const auto n = unsigned(mesh.positions.size());
+    mesh.triangles.back().y = n;  // one past the last vertex
+    try {
+        validateScene(scene, "built in code");
+        ADD_FAILURE() << "an out-of-range vertex index was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/objects/0/mesh");
+        EXPECT_EQ(e.message(), fmt::format("triangle {} indexes vertex {}, the mesh has {}",
+                                           mesh.triangles.size() - 1, n, n));
+    }
+}
+
+TEST(RenderLimits, AcceptTheirBoundsAndNameTheSettingOutsideThem) {
+    EXPECT_NO_THROW(checkRenderLimits({1, 0, 0}));
+    EXPECT_NO_THROW(checkRenderLimits({kMaxSpp, kMaxMirrorDepth, 64}));
+    const auto message = [](const RenderLimits& limits) {
+        try {
+            checkRenderLimits(limits);
+        } catch (const Error& e) {
+            EXPECT_EQ(e.file(), "");
+            return e.message();
+        }
+        return std::string("no error");
+    };
+    EXPECT_EQ(message({0, 1, 0}), "samples per pixel must be in 1..4096, got 0");
+    EXPECT_EQ(message({kMaxSpp + 1, 1, 0}), "samples per pixel must be in 1..4096, got 4097");
+    EXPECT_EQ(message({1, -1, 0}), "the mirror depth must be in 0..64, got -1");
+    EXPECT_EQ(message({1, 65, 0}), "the mirror depth must be in 0..64, got 65");
+    EXPECT_EQ(message({1, 1, -2}), "the thread count must be >= 0, got -2");
 }
 
 TEST(SceneHash, IsFnv1a64) {
