@@ -6,14 +6,33 @@
 namespace stencilref {
 namespace {
 
-/// "FILE: LOCATION: MESSAGE" with the empty parts (and their separators) left out.
+/// Appends `text` with its control characters escaped (\n, \t, \r, else \xNN): names taken
+/// from the input may hold them, and an error must stay one line that cannot forge another.
+void appendEscaped(std::string& out, const std::string& text) {
+    for (const char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if (u >= 0x20 && u != 0x7f) {
+            out += c;
+        } else if (c == '\n') {
+            out += "\\n";
+        } else if (c == '\t') {
+            out += "\\t";
+        } else if (c == '\r') {
+            out += "\\r";
+        } else {
+            out += fmt::format("\\x{:02x}", u);
+        }
+    }
+}
+
+/// "FILE: LOCATION: MESSAGE" with the empty parts (and their separators) left out, on one line.
 std::string formatWhat(const std::string& file, const std::string& location,
                        const std::string& message) {
     std::string what;
     for (const std::string* part : {&file, &location, &message}) {
         if (part->empty()) continue;
         if (!what.empty()) what += ": ";
-        what += *part;
+        appendEscaped(what, *part);
     }
     return what;
 }

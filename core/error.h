@@ -12,8 +12,9 @@
 namespace stencilref {
 
 /// An error in the user's input or environment, located as precisely as we can.
-/// `what()` is `FILE: LOCATION: MESSAGE`, with the parts that are empty left out. LOCATION is a
-/// JSON pointer (`/objects/2/mesh/size`) or `line L, column C`.
+/// `what()` is `FILE: LOCATION: MESSAGE`, with the parts that are empty left out, on one line:
+/// control characters are escaped (`\n`, `\xNN`); the accessors return the parts as given. LOCATION
+/// is a JSON pointer (`/objects/2/mesh/size`) or `line L, column C`.
 class Error : public std::runtime_error {
 public:
     /// An error about `file` at `location` (either may be empty).

@@ -17,6 +17,11 @@ inline constexpr double kMaxColour = 1e4;
 /// The most divisions on a side of a grid, and segments of a sphere.
 inline constexpr int kMaxDivisions = 4096;
 
+/// The deepest nesting of arrays and objects in a scene file.
+inline constexpr int kMaxJsonDepth = 64;
+/// The largest scene file read (meshes live in their own files).
+inline constexpr unsigned long long kMaxSceneFileBytes = 16ull << 20;
+
 /// The settings both renderers take, checked alike.
 struct RenderLimits {
     int spp = 1;       ///< samples per pixel, 1..kMaxSpp

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -46,9 +47,25 @@ std::string listOf(const std::vector<std::string>& names) {
     return out;
 }
 
-/// A short rendering of a JSON value for messages.
+/// A short rendering of a JSON value for messages: at most 60 characters, and never the dump
+/// of a whole large array or object (only their first few values are rendered).
 std::string shown(const json& value) {
-    std::string s = value.dump();
+    constexpr std::size_t kShownValues = 8;
+    std::string s;
+    if (value.is_structured() && value.size() > kShownValues) {
+        json head = value.is_array() ? json::array() : json::object();
+        std::size_t n = 0;
+        for (auto it = value.begin(); it != value.end() && n < kShownValues; ++it, ++n) {
+            if (value.is_array())
+                head.push_back(*it);
+            else
+                head[it.key()] = *it;
+        }
+        s = head.dump();
+        s.insert(s.size() - 1, ",...");
+    } else {
+        s = value.dump();
+    }
     if (s.size() > 60) s = s.substr(0, 57) + "...";
     return s;
 }
@@ -423,6 +440,70 @@ std::string lineColumn(std::string_view text, std::size_t byte) {
     return fmt::format("line {}, column {}", line, column);
 }
 
+/// Follows the parser through the document as a JSON pointer, to refuse what nlohmann would
+/// accept silently or could not survive: a key given twice in one object (nlohmann keeps the
+/// last), and nesting deeper than kMaxJsonDepth (no scene needs more than a few levels; without
+/// a bound, every later walk over the value recurses as deep as the file says).
+class StructureCheck {
+public:
+    explicit StructureCheck(std::string file) : m_file(std::move(file)) {}
+
+    bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+        switch (event) {
+            case json::parse_event_t::object_start:
+            case json::parse_event_t::array_start:
+                if (m_frames.size() >= std::size_t(kMaxJsonDepth))
+                    throw Error(m_file, pointer(),
+                                fmt::format("JSON nested deeper than {} levels", kMaxJsonDepth));
+                m_frames.push_back({event == json::parse_event_t::object_start, {}, {}, 0});
+                break;
+            case json::parse_event_t::key: {
+                Frame& frame = m_frames.back();
+                const std::string& key = parsed.get_ref<const std::string&>();
+                frame.token = escapePointerToken(key);
+                if (!frame.keys.insert(key).second)
+                    throw Error(m_file, pointer(),
+                                fmt::format("duplicate key {}: each key may appear once in an "
+                                            "object",
+                                            shown(parsed)));
+                break;
+            }
+            case json::parse_event_t::object_end:
+            case json::parse_event_t::array_end:
+                m_frames.pop_back();
+                completeValue();
+                break;
+            case json::parse_event_t::value:
+                completeValue();
+                break;
+        }
+        return true;
+    }
+
+private:
+    struct Frame {
+        bool object;
+        std::set<std::string> keys;  ///< objects: the keys seen so far
+        std::string token;           ///< objects: the current key, escaped
+        std::size_t index;           ///< arrays: the values completed so far
+    };
+
+    void completeValue() {
+        if (!m_frames.empty() && !m_frames.back().object) ++m_frames.back().index;
+    }
+
+    /// Where the parser is: the value being read.
+    std::string pointer() const {
+        std::string p;
+        for (const Frame& frame : m_frames)
+            p += '/' + (frame.object ? frame.token : std::to_string(frame.index));
+        return p.empty() ? "/" : p;
+    }
+
+    std::string m_file;
+    std::vector<Frame> m_frames;
+};
+
 }  // namespace
 
 Scene parseScene(std::string_view text, const std::filesystem::path& path) {
@@ -430,7 +511,7 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path) {
     const Reader r(file);
     json doc;
     try {
-        doc = json::parse(text.begin(), text.end());
+        doc = json::parse(text.begin(), text.end(), StructureCheck(file));
     } catch (const json::parse_error& e) {
         // nlohmann's message is "[json.exception.parse_error.101] parse error at line 3, ...: why".
         std::string why = e.what();
@@ -516,6 +597,14 @@ Scene loadScene(const std::filesystem::path& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(file, "no such file");
     if (std::filesystem::is_directory(path, ec)) throw Error(file, "is a folder, not a scene file");
+    // A FIFO or a device would block or never end: only regular files, of a bounded size.
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw Error(file, "not a regular file (a scene must be a file, not a device or a pipe)");
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (ec) throw Error(file, "cannot read the file's size: " + ec.message());
+    if (bytes > kMaxSceneFileBytes)
+        throw Error(file, fmt::format("the scene file is {} bytes, at most {} are read", bytes,
+                                      kMaxSceneFileBytes));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(file, "cannot open the file for reading");
     std::ostringstream text;

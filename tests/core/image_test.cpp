@@ -150,6 +150,17 @@ TEST(Error, WhatJoinsFileLocationAndMessage) {
     EXPECT_EQ(error.message(), "expected 3 positive numbers, got [1,-2,1]");
 }
 
+TEST(Error, WhatEscapesControlCharactersSoAnErrorIsOneLine) {
+    // An object named "a\nstencilref: error: forged" must not print a second error line.
+    const Error error("in\tput.json", "/objects/0/name",
+                      "object \"a\nstencilref: error: forged\" \x01\x7f\r");
+    EXPECT_EQ(std::string(error.what()),
+              "in\\tput.json: /objects/0/name: object \"a\\nstencilref: error: forged\" "
+              "\\x01\\x7f\\r");
+    EXPECT_EQ(error.message(), "object \"a\nstencilref: error: forged\" \x01\x7f\r");
+    EXPECT_EQ(std::string(Error("", "", "UTF-8 stays: é ×").what()), "UTF-8 stays: é ×");
+}
+
 TEST(Error, WhatLeavesOutEmptyParts) {
     EXPECT_STREQ(Error("demo.json", "cannot open").what(), "demo.json: cannot open");
     EXPECT_STREQ(Error("demo.json", "line 3, column 7", "bad token").what(),

@@ -340,6 +340,97 @@ TEST(SceneFile, EveryBundledSceneLoads) {
     EXPECT_GE(count, 3);
 }
 
+TEST(SceneFormat, DuplicateKeysAreRefusedAtTheirPointer) {
+    const std::string camera =
+        R"("camera": {"eye": [0, 2, -6], "target": [0, 0, 0], "width": 8, "width": 9})";
+    const std::string text = "{\"format\": 1, " + camera + R"(, "objects": []})";
+    try {
+        parseScene(text, "dup.json");
+        ADD_FAILURE() << "a duplicate key was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/camera/width");
+        EXPECT_EQ(e.message(), "duplicate key \"width\": each key may appear once in an object");
+    }
+    // The same key in two different objects is fine, and so is the pointer inside arrays.
+    const std::string nested = R"({"objects": [{"name": "a", "mesh": {"type": "box"}},
+        {"name": "b", "mesh": {"type": "box", "type": "quad"}}], "camera": {}})";
+    try {
+        parseScene(nested, "dup.json");
+        ADD_FAILURE() << "a duplicate key was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/objects/1/mesh/type");
+    }
+}
+
+TEST(SceneFormat, DeepNestingIsRefusedWithoutRecursingIntoIt) {
+    // 100,000 levels: the value must never be built, dumped or destroyed recursively.
+    const std::size_t depth = 100000;
+    std::string text = R"({"format": 1, "camera": )";
+    text += std::string(depth, '[') + std::string(depth, ']') + "}";
+    try {
+        parseScene(text, "deep.json");
+        ADD_FAILURE() << "a deeply nested file was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.message(), fmt::format("JSON nested deeper than {} levels", kMaxJsonDepth));
+        // The pointer names the array that is one level too deep: /camera/0/0/...
+        std::string expected = "/camera";
+        for (int i = 1; i < kMaxJsonDepth; ++i) expected += "/0";
+        EXPECT_EQ(e.location(), expected);
+    }
+    std::string ok = R"({"format": 1, "camera": {"eye": [0, 2, -6], "target": [0, 0, 0]},
+        "objects": [], "lights": [)";
+    ok += std::string(kMaxJsonDepth - 2, '[') + std::string(kMaxJsonDepth - 2, ']') + "]}";
+    try {
+        parseScene(ok, "deep.json");
+        ADD_FAILURE() << "an array was accepted as a light";
+    } catch (const Error& e) {
+        // Deep enough to be a wrong light, not too deep to be read.
+        EXPECT_EQ(e.location(), "/lights/0") << e.what();
+    }
+}
+
+TEST(SceneFormat, LargeValuesAreShownShortInMessages) {
+    json j = validScene();
+    j["camera"]["eye"] = json::array();
+    for (int i = 0; i < 100000; ++i) j["camera"]["eye"].push_back(i);
+    try {
+        parse(j);
+        ADD_FAILURE() << "a 100000-number eye was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/camera/eye");
+        EXPECT_LE(e.message().size(), 120u) << e.message();
+        EXPECT_NE(e.message().find("[0,1,2,3,4,5,6,7,..."), std::string::npos) << e.message();
+    }
+}
+
+TEST(SceneFile, OnlyRegularFilesOfBoundedSizeAreRead) {
+    EXPECT_THROW(loadScene("/dev/zero"), Error);
+    try {
+        loadScene("/dev/null");
+        ADD_FAILURE() << "/dev/null was read as a scene";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "/dev/null");
+        EXPECT_EQ(e.message(),
+                  "not a regular file (a scene must be a file, not a device or a pipe)");
+    }
+    const std::filesystem::path big =
+        std::filesystem::path(STENCILREF_TEST_OUTPUT_DIR) / "too-big.json";
+    std::filesystem::create_directories(big.parent_path());
+    {
+        std::ofstream out(big, std::ios::binary);
+        out << "{\"format\": 1}";
+    }
+    std::filesystem::resize_file(big, kMaxSceneFileBytes + 1);
+    try {
+        loadScene(big);
+        ADD_FAILURE() << "an oversized scene file was read";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.message(), fmt::format("the scene file is {} bytes, at most {} are read",
+                                           kMaxSceneFileBytes + 1, kMaxSceneFileBytes));
+    }
+    std::filesystem::remove(big);
+}
+
 TEST(ValidateScene, SceneBuiltInCodeNeedsOneNormalAndUvPerVertex) {
     Scene scene = parse(validScene());
     Mesh& mesh = scene.objects[2].mesh;
