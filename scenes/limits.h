@@ -2,6 +2,8 @@
 /// Every limit of the scene model and of the render settings, named once (docs/limits.md lists
 /// them for users). The parser, both renderers and the CLI check against these constants.
 
+#include <cstddef>
+
 namespace stencilref::scenes {
 
 /// The most pixels on a side of an image or a texture.
@@ -21,6 +23,11 @@ inline constexpr int kMaxDivisions = 4096;
 inline constexpr int kMaxJsonDepth = 64;
 /// The largest scene file read (meshes live in their own files).
 inline constexpr unsigned long long kMaxSceneFileBytes = 16ull << 20;
+
+/// The largest OBJ file read.
+inline constexpr unsigned long long kMaxObjFileBytes = 1ull << 30;
+/// The most corners of one OBJ face (polygons are triangulated in quadratic time).
+inline constexpr std::size_t kMaxFaceCorners = 1024;
 
 /// The settings both renderers take, checked alike.
 struct RenderLimits {

@@ -16,6 +16,7 @@
 #include <tiny_obj_loader.h>
 
 #include "core/error.h"
+#include "scenes/limits.h"
 #include "scenes/meshes.h"
 
 namespace stencilref::scenes {
@@ -27,7 +28,9 @@ struct ObjProblem {
     std::string message;
 };
 
-bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+/// Token separators, exactly tinyobjloader's: a character it would read as part of a number
+/// ('\f', '\v', ...) must fail our check rather than be skipped by it.
+bool isSpace(char c) { return c == ' ' || c == '\t'; }
 
 /// Splits a line into whitespace-separated tokens, ending at a '#' comment.
 std::vector<std::string_view> tokenize(std::string_view line) {
@@ -44,18 +47,19 @@ std::vector<std::string_view> tokenize(std::string_view line) {
     return tokens;
 }
 
-/// Calls f(lineNumber, tokens) for each non-empty line of `text`.
+/// Calls f(lineNumber, tokens) for each non-empty line of `text`. Lines end as tinyobjloader
+/// ends them: at "\n", "\r\n" or a lone "\r", so that both passes see the same lines.
 template <typename F>
 void forEachLine(std::string_view text, F&& f) {
     std::size_t lineNumber = 0;
     std::size_t start = 0;
     while (start <= text.size()) {
-        std::size_t end = text.find('\n', start);
+        std::size_t end = text.find_first_of("\r\n", start);
         if (end == std::string_view::npos) end = text.size();
         ++lineNumber;
         const auto tokens = tokenize(text.substr(start, end - start));
         if (!tokens.empty()) f(lineNumber, tokens);
-        start = end + 1;
+        start = end + (text.substr(end, 2) == "\r\n" ? 2 : 1);
     }
 }
 
@@ -94,7 +98,7 @@ std::optional<std::string> checkIndex(std::string_view token, const char* what, 
     if (*index > total)
         return fmt::format("{} index {} is out of range (the file has {} {})", what, *index, total,
                            total == 1 ? what : plural);
-    if (*index < 0 && -*index > soFar)
+    if (*index < -soFar)  // not -*index > soFar: -LLONG_MIN overflows
         return fmt::format("relative {} index {} is out of range ({} {} before this line)", what,
                            *index, soFar, soFar == 1 ? what : plural);
     return std::nullopt;
@@ -152,6 +156,12 @@ std::optional<ObjProblem> checkObjText(std::string_view text) {
         } else if (keyword == "f") {
             if (tokens.size() < 4) {
                 fail(fmt::format("a face needs at least 3 corners, got {}", tokens.size() - 1));
+                return;
+            }
+            // tinyobjloader's triangulation takes time quadratic in the corners of a face.
+            if (tokens.size() - 1 > kMaxFaceCorners) {
+                fail(fmt::format("a face has {} corners, at most {} are allowed", tokens.size() - 1,
+                                 kMaxFaceCorners));
                 return;
             }
             for (std::size_t i = 1; i < tokens.size(); ++i) {
@@ -220,6 +230,12 @@ Mesh loadObj(const std::filesystem::path& path, const std::string& sceneFile,
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw error(0, "no such file");
     if (std::filesystem::is_directory(path, ec)) throw error(0, "is a folder, not a file");
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw error(0, "not a regular file (a mesh must be a file, not a device or a pipe)");
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (ec) throw error(0, "cannot read the file's size: " + ec.message());
+    if (bytes > kMaxObjFileBytes)
+        throw error(0, fmt::format("{} bytes, at most {} are read", bytes, kMaxObjFileBytes));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw error(0, "cannot open the file for reading");
     std::ostringstream buffer;

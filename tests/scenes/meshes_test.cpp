@@ -10,11 +10,13 @@
 #include <string>
 #include <tuple>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/error.h"
+#include "scenes/limits.h"
 #include "scenes/meshes.h"
 
 namespace stencilref::scenes {
@@ -537,6 +539,41 @@ TEST_F(LoadObj, FaceIndexOutOfRangeIsAnErrorWithItsLine) {
                 "line 6: normal index 2 is out of range");
     expectError(write("zero.obj", std::string(kUnitSquare) + "f 0 1 2\n"),
                 "line 5: vertex index 0 is not valid");
+}
+
+TEST_F(LoadObj, EveryLineEndingAndEveryIntegerIsChecked) {
+    // A lone \r ends a line for tinyobjloader, so it must for the check too.
+    expectError(write("cr.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 9\r"),
+                "line 4: vertex index 9 is out of range (the file has 3 vertices)");
+    expectError(write("crlf.obj", "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 9\r\n"),
+                "line 4: vertex index 9 is out of range");
+    // tinyobjloader separates tokens by spaces and tabs only: it would read "3\f99" as 3.
+    expectError(write("ff.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\f99\n"),
+                "line 4: vertex index '3\f99' is not an integer");
+    // The most negative integer has no positive counterpart: no overflow, a plain refusal.
+    expectError(write("min.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9223372036854775808\n"),
+                "line 4: relative vertex index -9223372036854775808 is out of range");
+    expectError(write("max.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9223372036854775807\n"),
+                "line 4: vertex index 9223372036854775807 is out of range");
+    expectError(write("over.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9223372036854775808\n"),
+                "line 4: vertex index '9223372036854775808' is not an integer");
+}
+
+TEST_F(LoadObj, FacesWithTooManyCornersAreRefused) {
+    std::string text;
+    std::string face = "f";
+    for (std::size_t i = 0; i <= kMaxFaceCorners; ++i) {
+        const double angle = 2.0 * 3.14159265358979 * double(i) / double(kMaxFaceCorners + 1);
+        text += fmt::format("v {} {} 0\n", std::cos(angle), std::sin(angle));
+        face += fmt::format(" {}", i + 1);
+    }
+    expectError(write("many.obj", text + face + "\n"),
+                fmt::format("a face has {} corners, at most {} are allowed", kMaxFaceCorners + 1,
+                            kMaxFaceCorners));
+}
+
+TEST_F(LoadObj, OnlyRegularFilesAreRead) {
+    expectError("/dev/null", "not a regular file (a mesh must be a file, not a device or a pipe)");
 }
 
 TEST_F(LoadObj, NonFiniteCoordinateIsAnErrorWithItsLine) {
