@@ -141,9 +141,10 @@ std::optional<ObjProblem> checkObjText(std::string_view text) {
                     fail(fmt::format("coordinate '{}' is not a finite number", tokens[i]));
                     return;
                 }
-                // Meshes are float: a larger number would turn into infinity.
-                if (std::abs(*value) > double(std::numeric_limits<float>::max())) {
-                    fail(fmt::format("coordinate '{}' is outside the float range", tokens[i]));
+                // The scene file's bound on coordinates holds for mesh files too.
+                if (std::abs(*value) > kMaxCoordinate) {
+                    fail(fmt::format("coordinate '{}' is beyond the limit of magnitude {:g}",
+                                     tokens[i], kMaxCoordinate));
                     return;
                 }
             }

@@ -297,6 +297,18 @@ Material readMaterial(const Reader& r, const json& j, const std::string& name, c
     return m;
 }
 
+/// Refuses a mesh with a coordinate beyond kMaxCoordinate, naming the key that put it there.
+void checkMagnitude(const Reader& r, const Mesh& mesh, const std::string& pointer,
+                    const char* what) {
+    float largest = 0.0f;
+    for (const glm::vec3& v : mesh.positions)
+        largest = std::max({largest, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    if (!(largest <= float(kMaxCoordinate)))
+        r.fail(pointer, fmt::format("{} reach a coordinate of magnitude {:g}; at most {:g} is "
+                                    "allowed",
+                                    what, double(largest), kMaxCoordinate));
+}
+
 Mesh readMesh(const Reader& r, const json& j, const std::string& p,
               const std::filesystem::path& base) {
     if (!j.is_object()) r.fail(p, fmt::format("expected a mesh (a JSON object), got {}", shown(j)));
@@ -423,6 +435,10 @@ Object readObject(const Reader& r, const json& j, std::size_t index,
                             ? readTransform(r, j["transform"], at(p, "transform"))
                             : Transform{};
     o.mesh = transformMesh(local, t.matrix());
+    // Sizes, scales and OBJ coordinates are bounded one by one; what the transform makes of
+    // them is bounded here, in world space.
+    checkMagnitude(r, o.mesh, j.contains("transform") ? at(p, "transform") : at(p, "mesh"),
+                   "the transformed vertices (world space)");
     if (o.mesh.triangles.empty()) r.fail(at(p, "mesh"), "the mesh has no non-degenerate triangle");
     finishObject(o, r.file(), p);
     return o;

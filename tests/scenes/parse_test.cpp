@@ -431,6 +431,32 @@ TEST(SceneFile, OnlyRegularFilesOfBoundedSizeAreRead) {
     std::filesystem::remove(big);
 }
 
+TEST(SceneFormat, WorldCoordinatesAreBoundedAfterTheTransform) {
+    json j = validScene();
+    j["objects"][2]["mesh"]["size"] = {1e5, 1, 1};
+    j["objects"][2]["transform"]["scale"] = {1e5, 1, 1};
+    expectError(j, "/objects/2/transform",
+                "the transformed vertices (world space) reach a coordinate of magnitude 5e+09; "
+                "at most 1e+06 is allowed");
+}
+
+TEST(SceneFormat, HugeObjVerticesAreBlamedOnTheMeshFile) {
+    const std::filesystem::path dir = std::filesystem::path(STENCILREF_TEST_OUTPUT_DIR) / "huge";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "huge.obj") << "v 0 0 0\nv 1e38 0 0\nv 0 1 0\nf 1 2 3\n";
+    json j = validScene();
+    j["objects"][2]["mesh"] = {{"type", "obj"}, {"path", "huge.obj"}};
+    try {
+        parseScene(j.dump(), dir / "scene.json");
+        ADD_FAILURE() << "a vertex at 1e38 was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/objects/2/mesh/path") << e.what();
+        EXPECT_NE(e.message().find("line 2: coordinate '1e38' is beyond the limit"),
+                  std::string::npos)
+            << e.message();
+    }
+}
+
 TEST(ValidateScene, SceneBuiltInCodeNeedsOneNormalAndUvPerVertex) {
     Scene scene = parse(validScene());
     Mesh& mesh = scene.objects[2].mesh;
