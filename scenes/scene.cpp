@@ -122,6 +122,35 @@ void validateMesh(const Mesh& mesh, const std::string& where, const std::string&
     }
 }
 
+/// A mirror lying in a receiver's plane, where their bounds overlap, shares its pixels' depth
+/// with the receiver: which one the rasterizer shows is decided by depth fighting, which the ray
+/// tracer does not do. Refused, naming both objects.
+void checkNoMirrorOnAReceiver(const Scene& scene, const std::string& where) {
+    const float sceneSize = std::max(scene.bounds().diagonal(), 1e-6f);
+    for (std::size_t m = 0; m < scene.objects.size(); ++m) {
+        const Object& mirror = scene.objects[m];
+        if (!mirror.mirror) continue;
+        for (std::size_t r = 0; r < scene.objects.size(); ++r) {
+            const Object& receiver = scene.objects[r];
+            if (!receiver.receiver) continue;
+            const glm::vec4 a = mirror.plane, b = receiver.plane;
+            const float side = glm::dot(glm::vec3(a), glm::vec3(b)) < 0.0f ? -1.0f : 1.0f;
+            const bool coplanar = glm::length(glm::vec3(a) - side * glm::vec3(b)) <= 1e-5f &&
+                                  std::abs(a.w - side * b.w) <= 1e-5f * sceneSize;
+            const float slack = 1e-5f * sceneSize;
+            const bool overlap =
+                glm::all(glm::lessThanEqual(mirror.bounds.lo, receiver.bounds.hi + slack)) &&
+                glm::all(glm::lessThanEqual(receiver.bounds.lo, mirror.bounds.hi + slack));
+            if (coplanar && overlap)
+                throw Error(where, fmt::format("/objects/{}", m),
+                            fmt::format("mirror '{}' lies in the plane of receiver '{}' "
+                                        "(/objects/{}) where they overlap: the rasterizer would "
+                                        "show either by depth fighting",
+                                        mirror.name, receiver.name, r));
+        }
+    }
+}
+
 }  // namespace
 
 void validateScene(const Scene& scene, const std::string& where) {
@@ -171,6 +200,7 @@ void validateScene(const Scene& scene, const std::string& where) {
             throw Error(where, fmt::format("/objects/{}/material", i), "undefined material");
         validateMesh(o.mesh, where, fmt::format("/objects/{}/mesh", i));
     }
+    checkNoMirrorOnAReceiver(scene, where);
     if (!scene.shadow) return;
     const ShadowSettings& s = *scene.shadow;
     if (s.light < 0 || std::size_t(s.light) >= scene.lights.size())

@@ -457,6 +457,25 @@ TEST(SceneFormat, HugeObjVerticesAreBlamedOnTheMeshFile) {
     }
 }
 
+TEST(SceneFormat, AMirrorInAReceiversPlaneIsRefusedWhereTheyOverlap) {
+    json j = validScene();
+    // The mirror laid flat on the ground, facing up: both in the plane y = 0.
+    j["objects"][1]["transform"] = {{"rotate_deg", {-90, 0, 0}}, {"translate", {0, 0, 2}}};
+    expectError(j, "/objects/1",
+                "mirror 'mirror' lies in the plane of receiver 'ground' (/objects/0) where they "
+                "overlap: the rasterizer would show either by depth fighting");
+    // Facing down, it is still the same plane.
+    j["objects"][1]["transform"]["rotate_deg"] = {90, 0, 0};
+    expectError(j, "/objects/1",
+                "mirror 'mirror' lies in the plane of receiver 'ground' (/objects/0) where they "
+                "overlap: the rasterizer would show either by depth fighting");
+    // In the same plane but beside the 10 × 10 ground, or just above it: accepted.
+    j["objects"][1]["transform"] = {{"rotate_deg", {-90, 0, 0}}, {"translate", {0, 0, 20}}};
+    EXPECT_NO_THROW(parse(j));
+    j["objects"][1]["transform"] = {{"rotate_deg", {-90, 0, 0}}, {"translate", {0, 0.01, 2}}};
+    EXPECT_NO_THROW(parse(j));
+}
+
 TEST(ValidateScene, SceneBuiltInCodeNeedsOneNormalAndUvPerVertex) {
     Scene scene = parse(validScene());
     Mesh& mesh = scene.objects[2].mesh;
