@@ -243,6 +243,21 @@ void writeImage(const Image& image, const std::filesystem::path& path) {
     });
 }
 
+ImageHeader readImageHeader(const std::filesystem::path& path, const char* what) {
+    const std::string file = path.string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw Error(file, fmt::format("cannot read {}: {}", what,
+                                      std::filesystem::exists(path, ec) ? "not a regular file"
+                                                                        : "no such file"));
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
+    if (!in)
+        throw Error(file,
+                    fmt::format("cannot read {}: {}", what, oiioError<OIIO::ImageInput>(nullptr)));
+    const OIIO::ImageSpec& spec = in->spec();
+    return {spec.width, spec.height, spec.nchannels};
+}
+
 Image readImage(const std::filesystem::path& path, int maxSide, const char* what) {
     const std::string file = path.string();
     std::error_code ec;

@@ -91,6 +91,16 @@ private:
 /// leaves a half-written file. Throws stencilref::Error.
 void writeImage(const Image& image, const std::filesystem::path& path);
 
+/// The size of an image file, read from its header without decoding its pixels.
+struct ImageHeader {
+    int width = 0;
+    int height = 0;
+    int channels = 0;
+};
+
+/// Reads the header of the image file `path`. Throws stencilref::Error ("cannot read <what>").
+ImageHeader readImageHeader(const std::filesystem::path& path, const char* what = "image");
+
 /// Reads an EXR (every channel, as float, and the `stencilref:` metadata) or a PNG/other 8-bit
 /// file (decoded from sRGB to linear). Channels come back as R, G, B, A (A = 1 when the file has
 /// none; a grey file's Y fills R, G and B), then the others sorted byte-wise by name, the order

@@ -3,6 +3,8 @@
 /// them for users). The parser, both renderers and the CLI check against these constants.
 
 #include <cstddef>
+#include <cstdint>
+#include <string>
 
 namespace stencilref::scenes {
 
@@ -28,6 +30,35 @@ inline constexpr unsigned long long kMaxSceneFileBytes = 16ull << 20;
 inline constexpr unsigned long long kMaxObjFileBytes = 1ull << 30;
 /// The most corners of one OBJ face (polygons are triangulated in quadratic time).
 inline constexpr std::size_t kMaxFaceCorners = 1024;
+
+/// The memory of one mesh vertex (position, normal, uv) and one triangle (three indices).
+inline constexpr std::uint64_t kBytesPerVertex = 32;
+inline constexpr std::uint64_t kBytesPerTriangle = 12;
+
+/// The default memory limit of a scene and its renders: three quarters of the machine's
+/// physical memory (so that what the machine can hold is admitted, and what it cannot is
+/// refused before it is allocated rather than after minutes of swapping).
+std::uint64_t defaultMemoryLimit();
+
+/// The memory a scene may take while it is read and rendered, and what was reserved so far.
+/// Sizes are estimated before anything is allocated.
+class MemoryBudget {
+public:
+    explicit MemoryBudget(std::uint64_t limit = defaultMemoryLimit()) : m_limit(limit) {}
+    /// Reserves `bytes` for `what`, or throws stencilref::Error at `file` / `pointer` giving the
+    /// estimate, what was reserved before and the limit.
+    void reserve(std::uint64_t bytes, const std::string& file, const std::string& pointer,
+                 const std::string& what);
+    std::uint64_t limit() const { return m_limit; }
+    std::uint64_t reserved() const { return m_reserved; }
+
+private:
+    std::uint64_t m_limit;
+    std::uint64_t m_reserved = 0;
+};
+
+/// "1.5 GiB", "12 MiB", "640 bytes": a size for messages.
+std::string formatBytes(std::uint64_t bytes);
 
 /// The settings both renderers take, checked alike.
 struct RenderLimits {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/image.h"
 #include "scenes/limits.h"
 #include "scenes/meshes.h"
 #include "scenes/scenes.h"
@@ -79,7 +81,13 @@ std::string escapePointerToken(const std::string& key) {
 /// Reads values out of the document, carrying the file name for errors.
 class Reader {
 public:
-    explicit Reader(std::string file) : m_file(std::move(file)) {}
+    Reader(std::string file, std::uint64_t memoryLimit)
+        : m_file(std::move(file)), m_budget(memoryLimit) {}
+
+    /// Reserves the estimated memory of what is about to be built (MemoryBudget::reserve).
+    void reserve(std::uint64_t bytes, const std::string& pointer, const std::string& what) const {
+        m_budget.reserve(bytes, m_file, pointer, what);
+    }
 
     [[noreturn]] void fail(const std::string& pointer, const std::string& message) const {
         throw Error(m_file, pointer.empty() ? "/" : pointer, message);
@@ -189,6 +197,7 @@ public:
 
 private:
     std::string m_file;
+    mutable MemoryBudget m_budget;  ///< what the scene read so far takes
 };
 
 /// pointer + "/" + key, with key escaped as RFC 6901 requires ("~" → "~0", "/" → "~1").
@@ -259,6 +268,20 @@ public:
                                        const std::string& pointer) {
         const std::string key = path.lexically_normal().string();
         if (auto it = m_textures.find(key); it != m_textures.end()) return it->second;
+        // Decoding takes the file's R, G, B, A planes and then the texels: 28 bytes a pixel.
+        // (A file that cannot be read is loadTexture's to report.)
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(path, ec)) {
+            ImageHeader header;
+            try {
+                header = readImageHeader(path, "texture");
+            } catch (const Error& e) {
+                r.fail(pointer, fmt::format("{}: {}", e.file(), e.message()));
+            }
+            r.reserve(std::uint64_t(std::max(header.width, 0)) *
+                          std::uint64_t(std::max(header.height, 0)) * 28u,
+                      pointer, fmt::format("the {}×{} texture", header.width, header.height));
+        }
         std::shared_ptr<const Texture> texture;
         try {
             texture = std::make_shared<const Texture>(loadTexture(path));
@@ -309,8 +332,18 @@ void checkMagnitude(const Reader& r, const Mesh& mesh, const std::string& pointe
                                     what, double(largest), kMaxCoordinate));
 }
 
-Mesh readMesh(const Reader& r, const json& j, const std::string& p,
-              const std::filesystem::path& base) {
+/// Reserves a mesh of `vertices` and `triangles` about to be built: twice, as the object-space
+/// mesh and its world-space copy exist at once.
+void reserveMesh(const Reader& r, const std::string& pointer, const char* what,
+                 std::uint64_t vertices, std::uint64_t triangles) {
+    r.reserve(2 * (vertices * kBytesPerVertex + triangles * kBytesPerTriangle), pointer,
+              fmt::format("{} ({} vertices, {} triangles)", what, vertices, triangles));
+}
+
+/// Reads and checks a mesh's description and reserves its memory; returns what builds it, so
+/// that every mesh of the scene is checked and reserved before the first is built.
+std::function<Mesh()> readMesh(const Reader& r, const json& j, const std::string& p,
+                               const std::filesystem::path& base) {
     if (!j.is_object()) r.fail(p, fmt::format("expected a mesh (a JSON object), got {}", shown(j)));
     if (!j.contains("type"))
         r.fail(p,
@@ -328,11 +361,13 @@ Mesh readMesh(const Reader& r, const json& j, const std::string& p,
         glm::vec3 size(1.0f);
         if (j.contains("size"))
             size = r.vec3(j["size"], at(p, "size"), 0.0, kMaxCoordinate, sizeText, true);
-        return makeBox(size);
+        return [size] { return makeBox(size); };
     }
     if (type == "quad") {
         r.object(j, p, {"type", "size"}, "a quad mesh");
-        return makeQuad(j.contains("size") ? size2(j["size"], at(p, "size")) : glm::vec2(1.0f));
+        const glm::vec2 size =
+            j.contains("size") ? size2(j["size"], at(p, "size")) : glm::vec2(1.0f);
+        return [size] { return makeQuad(size); };
     }
     if (type == "grid") {
         r.object(j, p, {"type", "size", "divisions"}, "a grid mesh");
@@ -346,8 +381,12 @@ Mesh readMesh(const Reader& r, const json& j, const std::string& p,
             divisions = {r.integer(d[0], q + "/0", 1, kMaxDivisions),
                          r.integer(d[1], q + "/1", 1, kMaxDivisions)};
         }
-        return makeGrid(j.contains("size") ? size2(j["size"], at(p, "size")) : glm::vec2(1.0f),
-                        divisions);
+        reserveMesh(r, p, "the grid",
+                    std::uint64_t(divisions.x + 1) * std::uint64_t(divisions.y + 1),
+                    2 * std::uint64_t(divisions.x) * std::uint64_t(divisions.y));
+        const glm::vec2 size =
+            j.contains("size") ? size2(j["size"], at(p, "size")) : glm::vec2(1.0f);
+        return [size, divisions] { return makeGrid(size, divisions); };
     }
     if (type == "sphere") {
         r.object(j, p, {"type", "radius", "segments"}, "a sphere mesh");
@@ -357,18 +396,28 @@ Mesh readMesh(const Reader& r, const json& j, const std::string& p,
             radius = float(r.number(j["radius"], at(p, "radius"), 1e-9, kMaxCoordinate, sizeText));
         if (j.contains("segments"))
             segments = r.integer(j["segments"], at(p, "segments"), 3, kMaxDivisions);
-        return makeSphere(radius, segments);
+        const auto s = std::uint64_t(segments);
+        reserveMesh(r, p, "the sphere", (s + 1) * (s / 2 + 1), 2 * s * (s / 2 + 1));
+        return [radius, segments] { return makeSphere(radius, segments); };
     }
     if (type == "teapot") {
         r.object(j, p, {"type", "subdivisions"}, "a teapot mesh");
         int subdivisions = 8;
         if (j.contains("subdivisions"))
             subdivisions = r.integer(j["subdivisions"], at(p, "subdivisions"), 1, 256);
-        return makeTeapot(subdivisions);
+        const auto n = std::uint64_t(subdivisions);
+        reserveMesh(r, p, "the teapot", 32 * (n + 1) * (n + 1), 32 * 2 * n * n);
+        return [subdivisions] { return makeTeapot(subdivisions); };
     }
     r.object(j, p, {"type", "path"}, "an obj mesh");
     if (!j.contains("path")) r.fail(p, "an obj mesh needs a \"path\" (relative to the scene file)");
-    return loadObj(base / r.string(j["path"], at(p, "path")), r.file(), at(p, "path"));
+    const std::filesystem::path obj = base / r.string(j["path"], at(p, "path"));
+    // The text, tinyobjloader's arrays and the mesh: well within 16 bytes per byte of the file
+    // (a vertex line of ~30 bytes becomes 12 + 32 + 32 bytes).
+    std::error_code ec;
+    const std::uintmax_t fileBytes = std::filesystem::file_size(obj, ec);
+    if (!ec) r.reserve(16 * std::uint64_t(fileBytes), at(p, "path"), "the OBJ mesh");
+    return [obj, file = r.file(), pointer = at(p, "path")] { return loadObj(obj, file, pointer); };
 }
 
 Transform readTransform(const Reader& r, const json& j, const std::string& p) {
@@ -391,8 +440,18 @@ Transform readTransform(const Reader& r, const json& j, const std::string& p) {
     return t;
 }
 
-Object readObject(const Reader& r, const json& j, std::size_t index,
-                  const std::filesystem::path& base, const std::map<std::string, int>& materials) {
+/// An object read and checked, its mesh not built yet.
+struct PendingObject {
+    Object object;
+    std::function<Mesh()> buildMesh;
+    Transform transform;
+    std::string pointer;
+    bool hasTransform = false;
+};
+
+PendingObject readObject(const Reader& r, const json& j, std::size_t index,
+                         const std::filesystem::path& base,
+                         const std::map<std::string, int>& materials) {
     const std::string p = at("/objects", index);
     r.object(j, p, {"name", "mesh", "material", "transform", "mirror", "receiver", "casts_shadow"},
              "an object");
@@ -430,16 +489,23 @@ Object readObject(const Reader& r, const json& j, std::size_t index,
     if (j.contains("casts_shadow"))
         o.castsShadow = r.boolean(j["casts_shadow"], at(p, "casts_shadow"));
 
-    const Mesh local = readMesh(r, j["mesh"], at(p, "mesh"), base);
-    const Transform t = j.contains("transform")
-                            ? readTransform(r, j["transform"], at(p, "transform"))
-                            : Transform{};
-    o.mesh = transformMesh(local, t.matrix());
+    PendingObject pending{
+        std::move(o), readMesh(r, j["mesh"], at(p, "mesh"), base), {}, p, j.contains("transform")};
+    if (pending.hasTransform)
+        pending.transform = readTransform(r, j["transform"], at(p, "transform"));
+    return pending;
+}
+
+/// Builds the object's mesh, in world space, and completes the object.
+Object buildObject(const Reader& r, PendingObject pending) {
+    Object o = std::move(pending.object);
+    const std::string& p = pending.pointer;
+    o.mesh = transformMesh(pending.buildMesh(), pending.transform.matrix());
+    if (o.mesh.triangles.empty()) r.fail(at(p, "mesh"), "the mesh has no non-degenerate triangle");
     // Sizes, scales and OBJ coordinates are bounded one by one; what the transform makes of
     // them is bounded here, in world space.
-    checkMagnitude(r, o.mesh, j.contains("transform") ? at(p, "transform") : at(p, "mesh"),
+    checkMagnitude(r, o.mesh, pending.hasTransform ? at(p, "transform") : at(p, "mesh"),
                    "the transformed vertices (world space)");
-    if (o.mesh.triangles.empty()) r.fail(at(p, "mesh"), "the mesh has no non-degenerate triangle");
     finishObject(o, r.file(), p);
     return o;
 }
@@ -522,9 +588,10 @@ private:
 
 }  // namespace
 
-Scene parseScene(std::string_view text, const std::filesystem::path& path) {
+Scene parseScene(std::string_view text, const std::filesystem::path& path,
+                 const LoadOptions& options) {
     const std::string file = path.string();
-    const Reader r(file);
+    const Reader r(file, options.memoryLimit);
     json doc;
     try {
         doc = json::parse(text.begin(), text.end(), StructureCheck(file));
@@ -602,13 +669,18 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path) {
     const json& objects = doc["objects"];
     if (!objects.is_array())
         r.fail("/objects", fmt::format("expected an array of objects, got {}", shown(objects)));
+    // Every object is read, checked and its memory reserved before any mesh is built: a scene
+    // over its memory limit is refused at once, not after minutes of building.
+    std::vector<PendingObject> pending;
     for (std::size_t i = 0; i < objects.size(); ++i)
-        scene.objects.push_back(readObject(r, objects[i], i, base, materialIndex));
+        pending.push_back(readObject(r, objects[i], i, base, materialIndex));
+    for (PendingObject& object : pending)
+        scene.objects.push_back(buildObject(r, std::move(object)));
     validateScene(scene, file);
     return scene;
 }
 
-Scene loadScene(const std::filesystem::path& path) {
+Scene loadScene(const std::filesystem::path& path, const LoadOptions& options) {
     const std::string file = path.string();
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(file, "no such file");
@@ -626,7 +698,7 @@ Scene loadScene(const std::filesystem::path& path) {
     std::ostringstream text;
     text << in.rdbuf();
     if (in.bad()) throw Error(file, "cannot read the file");
-    return parseScene(text.str(), path);
+    return parseScene(text.str(), path, options);
 }
 
 }  // namespace stencilref::scenes

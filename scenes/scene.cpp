@@ -1,5 +1,7 @@
 // Scene-level helpers: bounds, the default material, object planes and whole-scene validation.
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -232,6 +234,32 @@ void validateScene(const Scene& scene, const std::string& where) {
                             s.light, light.type == LightType::Point ? "lies in" : "is parallel to",
                             o.name, i));
     }
+}
+
+std::uint64_t defaultMemoryLimit() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES);
+    const long pageSize = ::sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || pageSize <= 0) return std::uint64_t(8) << 30;  // unknown: 8 GiB
+    return std::uint64_t(pages) / 4 * 3 * std::uint64_t(pageSize);
+}
+
+std::string formatBytes(std::uint64_t bytes) {
+    if (bytes >= (std::uint64_t(1) << 30))
+        return fmt::format("{:.1f} GiB", double(bytes) / double(std::uint64_t(1) << 30));
+    if (bytes >= (std::uint64_t(1) << 20))
+        return fmt::format("{:.1f} MiB", double(bytes) / double(std::uint64_t(1) << 20));
+    return fmt::format("{} bytes", bytes);
+}
+
+void MemoryBudget::reserve(std::uint64_t bytes, const std::string& file, const std::string& pointer,
+                           const std::string& what) {
+    if (bytes > m_limit || m_reserved > m_limit - bytes)
+        throw Error(
+            file, pointer,
+            fmt::format("{} needs about {}; with the {} the scene holds before it, that "
+                        "exceeds the memory limit of {}",
+                        what, formatBytes(bytes), formatBytes(m_reserved), formatBytes(m_limit)));
+    m_reserved += bytes;
 }
 
 void checkRenderLimits(const RenderLimits& limits) {

@@ -13,6 +13,7 @@
 
 #include <glm/glm.hpp>
 
+#include "scenes/limits.h"
 #include "scenes/texture.h"
 
 namespace stencilref::scenes {
@@ -142,13 +143,21 @@ struct Scene {
 /// The default material given to objects without one: grey 0.8, untextured.
 Material defaultMaterial();
 
+/// How a scene is read.
+struct LoadOptions {
+    /// Refuse the scene when its meshes and textures would take more memory than this, before
+    /// they are built (see MemoryBudget in scenes/limits.h).
+    std::uint64_t memoryLimit = defaultMemoryLimit();
+};
+
 /// Reads, parses and validates a scene file. Relative mesh and texture paths are resolved
 /// against the file's folder. Throws stencilref::Error naming the file and the JSON pointer.
-Scene loadScene(const std::filesystem::path& path);
+Scene loadScene(const std::filesystem::path& path, const LoadOptions& options = {});
 
 /// Parses and validates scene JSON text. `path` names the text in errors and is the base of
 /// relative paths (its parent folder).
-Scene parseScene(std::string_view text, const std::filesystem::path& path);
+Scene parseScene(std::string_view text, const std::filesystem::path& path,
+                 const LoadOptions& options = {});
 
 /// Validates a scene built in code (the checks loadScene makes after parsing). Throws
 /// stencilref::Error with `where` as the file name.

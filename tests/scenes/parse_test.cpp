@@ -1,5 +1,7 @@
 // The scene format: what it accepts, and the exact message of every kind of bad input.
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -8,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/image.h"
 #include "scenes/limits.h"
 #include "scenes/scenes.h"
 
@@ -474,6 +477,80 @@ TEST(SceneFormat, AMirrorInAReceiversPlaneIsRefusedWhereTheyOverlap) {
     EXPECT_NO_THROW(parse(j));
     j["objects"][1]["transform"] = {{"rotate_deg", {-90, 0, 0}}, {"translate", {0, 0.01, 2}}};
     EXPECT_NO_THROW(parse(j));
+}
+
+TEST(SceneBudget, MeshesAreRefusedBeforeTheyAreBuiltWhenTheScenePassesItsMemoryLimit) {
+    json j = validScene();
+    j["objects"][0]["mesh"]["divisions"] = {100, 100};  // 10201 vertices, 20000 triangles
+    // Twice (object and world space) 10201 × 32 + 20000 × 12 bytes = 1,132,864 bytes.
+    LoadOptions options;
+    options.memoryLimit = 1132864;
+    EXPECT_NO_THROW(parseScene(j.dump(), "demo.json", options));
+    options.memoryLimit = 1132863;
+    try {
+        parseScene(j.dump(), "demo.json", options);
+        ADD_FAILURE() << "a grid over the memory limit was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/objects/0/mesh");
+        EXPECT_EQ(e.message(),
+                  "the grid (10201 vertices, 20000 triangles) needs about 1.1 MiB; "
+                  "with the 0 bytes the scene holds before it, that exceeds the "
+                  "memory limit of 1.1 MiB");
+    }
+}
+
+TEST(SceneBudget, TheLimitIsForTheWholeScene) {
+    json j = validScene();
+    j["objects"][0]["mesh"]["divisions"] = {100, 100};
+    j["objects"][2]["mesh"] = {{"type", "grid"}, {"divisions", {100, 100}}};
+    LoadOptions options;
+    options.memoryLimit = 2 * 1132864 - 1;  // each grid fits, both do not
+    try {
+        parseScene(j.dump(), "demo.json", options);
+        ADD_FAILURE() << "two grids over the memory limit were accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/objects/2/mesh");
+        EXPECT_NE(e.message().find("with the 1.1 MiB the scene holds before it"), std::string::npos)
+            << e.message();
+    }
+}
+
+TEST(SceneBudget, TexturesAreMeasuredFromTheirHeaderBeforeDecoding) {
+    const std::filesystem::path crate =
+        std::filesystem::path(STENCILREF_SOURCE_DIR) / "scenes" / "textures" / "crate.png";
+    const ImageHeader header = readImageHeader(crate);
+    const std::uint64_t bytes = std::uint64_t(header.width) * std::uint64_t(header.height) * 28;
+    json j = validScene();
+    j["objects"] = json::array({j["objects"][0]});
+    j["objects"][0]["mesh"]["divisions"] = {1, 1};  // 2 × (4 × 32 + 2 × 12) = 304 bytes
+    j["materials"]["grass"]["texture"] = "textures/crate.png";
+    const std::filesystem::path scene =
+        std::filesystem::path(STENCILREF_SOURCE_DIR) / "scenes" / "budget.json";
+    LoadOptions options;
+    options.memoryLimit = bytes + 304;
+    EXPECT_NO_THROW(parseScene(j.dump(), scene, options));
+    options.memoryLimit = bytes - 1;
+    try {
+        parseScene(j.dump(), scene, options);
+        ADD_FAILURE() << "a texture over the memory limit was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/materials/grass/texture");
+        EXPECT_EQ(e.message().rfind(
+                      fmt::format("the {}×{} texture needs about", header.width, header.height), 0),
+                  0u)
+            << e.message();
+    }
+}
+
+TEST(SceneBudget, DefaultLimitIsThreeQuartersOfThePhysicalMemory) {
+    const auto physical =
+        std::uint64_t(::sysconf(_SC_PHYS_PAGES)) * std::uint64_t(::sysconf(_SC_PAGESIZE));
+    const auto page = std::uint64_t(::sysconf(_SC_PAGESIZE));
+    EXPECT_LE(defaultMemoryLimit(), physical / 4 * 3 + 4 * page);
+    EXPECT_GE(defaultMemoryLimit(), physical / 4 * 3 - 4 * page);
+    EXPECT_EQ(formatBytes(640), "640 bytes");
+    EXPECT_EQ(formatBytes(3u << 20), "3.0 MiB");
+    EXPECT_EQ(formatBytes(std::uint64_t(3) << 29), "1.5 GiB");
 }
 
 TEST(ValidateScene, SceneBuiltInCodeNeedsOneNormalAndUvPerVertex) {
