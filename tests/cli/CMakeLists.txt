@@ -1,4 +1,6 @@
+# cli tests: the stencilref executable as a user meets it (exit codes, messages, JSON outputs).
 stencilref_add_test(cli
     cli_test.cpp
+    trace_cli_test.cpp
 )
-target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(cli_test PRIVATE stencilref::core nlohmann_json::nlohmann_json)

@@ -2,6 +2,5 @@
 stencilref_add_test(raytrace
     embree_test.cpp
     render_test.cpp
-    trace_cli_test.cpp
 )
 target_link_libraries(raytrace_test PRIVATE stencilref::raytrace embree TBB::tbb)
