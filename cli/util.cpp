@@ -11,6 +11,7 @@
 #include <fmt/ranges.h>
 
 #include "cli/commands.h"
+#include "cli/json.h"
 #include "core/atomic_file.h"
 
 namespace stencilref::cli {
@@ -22,6 +23,10 @@ void writeTextOutput(const std::string& path, const std::string& text) {
         return;
     }
     writeFileAtomically(path, text);
+}
+
+void writeJsonOutput(const std::string& path, const nlohmann::json& value) {
+    writeTextOutput(path, value.dump(2) + "\n");
 }
 
 CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& description) {
