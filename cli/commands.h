@@ -1,8 +1,9 @@
 #pragma once
-/// The subcommands of the `stencilref` executable. Each add*Command registers a CLI11
-/// subcommand on `app` and returns the function that runs it once parsing succeeded; that
-/// function returns the exit code (0 success, 1 a comparison failed or a scene was not as
-/// expected) and throws stencilref::Error for trouble (main prints it and exits 2).
+/// The subcommands of the `stencilref` executable (docs/cli.md). Each has an options struct, an
+/// add*Command that registers it and its options on CLI11 (binding them to the struct), and a
+/// run* function that does the work once parsing succeeded. run* returns the exit code (0
+/// success, 1 a comparison failed or a scene was not as expected) and throws stencilref::Error
+/// for trouble (main prints it and exits 2).
 
 #include <functional>
 #include <string>
@@ -18,11 +19,22 @@ struct Command {
     std::function<int()> run;
 };
 
-Command addInfoCommand(CLI::App& app);
+/// `stencilref info SCENE [--json FILE]`.
+struct InfoOptions {
+    std::string scene;  ///< the scene file
+    std::string json;   ///< where to write the description as JSON ("-" = stdout), or empty
+};
+
+/// Registers `info` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addInfoCommand(CLI::App& app, InfoOptions& options);
+/// Prints what the scene holds (unless the JSON goes to stdout) and writes the JSON; returns 0.
+int runInfo(const InfoOptions& options);
+
 Command addTraceCommand(CLI::App& app);
 Command addRasterCommand(CLI::App& app);
-/// `bench trace` and `bench raster`, registered on the `bench` subcommand.
+/// `bench trace`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchTraceCommand(CLI::App& bench);
+/// `bench raster`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchRasterCommand(CLI::App& bench);
 
 /// Writes `text` to `path` through a temporary file renamed into place; "-" is stdout.

@@ -1,23 +1,172 @@
 // `stencilref info SCENE.json`: what a scene holds, as text or JSON.
 
+#include <array>
+#include <cstddef>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/json.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::cli {
 namespace {
 
-using nlohmann::json;
+using Vec3 = std::array<float, 3>;
 
-json vec(const glm::vec3& v) { return json::array({v.x, v.y, v.z}); }
+Vec3 toArray(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 
-std::string text(const glm::vec3& v) { return fmt::format("({:g}, {:g}, {:g})", v.x, v.y, v.z); }
+/// An axis-aligned box, world space.
+struct BoundsDescription {
+    Vec3 min{};
+    Vec3 max{};
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BoundsDescription, min, max)
 
-std::string roles(const scenes::Object& o) {
+BoundsDescription describeBounds(const scenes::Bounds& b) { return {toArray(b.lo), toArray(b.hi)}; }
+
+/// The camera; fovYDeg in degrees, near and far view-space depths.
+struct CameraDescription {
+    Vec3 eye{};
+    Vec3 target{};
+    Vec3 up{};
+    float fovYDeg = 0.0f;
+    float near = 0.0f;
+    float far = 0.0f;
+    int width = 0;
+    int height = 0;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(CameraDescription, eye, target, up, fovYDeg, near, far, width,
+                                   height)
+
+/// A light: "point" with a position, or "directional" with a direction.
+struct LightDescription {
+    std::string type;
+    Vec3 color{};
+    std::optional<Vec3> position;   ///< point lights only (the key is absent otherwise)
+    std::optional<Vec3> direction;  ///< directional lights only (the key is absent otherwise)
+};
+
+void to_json(nlohmann::json& j, const LightDescription& l) {
+    j = {{"type", l.type}, {"color", l.color}};
+    if (l.position) j["position"] = *l.position;
+    if (l.direction) j["direction"] = *l.direction;
+}
+
+/// The scene's shadow block: the index of the shadow light and the shadow's alpha.
+struct ShadowDescription {
+    int light = 0;
+    float alpha = 0.0f;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ShadowDescription, light, alpha)
+
+/// One object, with its roles and its tessellated size.
+struct ObjectDescription {
+    std::size_t objectId = 0;  ///< the objectId AOV's value: its index in the scene plus 1
+    std::string name;
+    std::string material;
+    std::size_t triangles = 0;
+    std::size_t vertices = 0;
+    bool mirror = false;
+    bool receiver = false;
+    bool castsShadow = false;
+    BoundsDescription bounds;
+    std::optional<float> reflectance;  ///< mirrors only (the key is absent otherwise)
+    /// Mirrors and receivers only (the key is absent otherwise): (a, b, c, d), n·p + d = 0.
+    std::optional<std::array<float, 4>> plane;
+};
+
+void to_json(nlohmann::json& j, const ObjectDescription& o) {
+    j = {{"objectId", o.objectId}, {"name", o.name},
+         {"material", o.material}, {"triangles", o.triangles},
+         {"vertices", o.vertices}, {"mirror", o.mirror},
+         {"receiver", o.receiver}, {"castsShadow", o.castsShadow},
+         {"bounds", o.bounds}};
+    if (o.reflectance) j["reflectance"] = *o.reflectance;
+    if (o.plane) j["plane"] = *o.plane;
+}
+
+/// `info --json`: the whole description.
+struct SceneDescription {
+    std::string scene;  ///< the scene file as given
+    int format = 0;     ///< the scene format version
+    std::string hash;   ///< FNV-1a 64 of the scene file, 16 hex digits
+    CameraDescription camera;
+    Vec3 background{};
+    Vec3 ambient{};
+    std::vector<LightDescription> lights;
+    std::optional<ShadowDescription> shadow;  ///< null without a "shadow" block
+    std::vector<ObjectDescription> objects;
+    std::vector<std::string> mirrors;    ///< object names
+    std::vector<std::string> receivers;  ///< object names
+    std::vector<std::string> casters;    ///< object names
+    std::size_t triangles = 0;
+    BoundsDescription bounds;
+};
+
+// By hand: NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE would also need a from_json of the members above.
+void to_json(nlohmann::json& j, const SceneDescription& d) {
+    j = {{"scene", d.scene},         {"format", d.format},         {"hash", d.hash},
+         {"camera", d.camera},       {"background", d.background}, {"ambient", d.ambient},
+         {"lights", d.lights},       {"shadow", d.shadow},         {"objects", d.objects},
+         {"mirrors", d.mirrors},     {"receivers", d.receivers},   {"casters", d.casters},
+         {"triangles", d.triangles}, {"bounds", d.bounds}};
+}
+
+SceneDescription describeScene(const scenes::Scene& scene) {
+    const scenes::Camera& c = scene.camera;
+    SceneDescription d;
+    d.scene = scene.path.string();
+    d.format = scenes::kFormatVersion;
+    d.hash = scene.contentHash;
+    d.camera = {toArray(c.eye), toArray(c.target), toArray(c.up), c.fovYDeg,
+                c.nearClip,     c.farClip,         c.width,       c.height};
+    d.background = toArray(scene.background);
+    d.ambient = toArray(scene.ambient);
+    for (const scenes::Light& l : scene.lights) {
+        LightDescription& ld = d.lights.emplace_back();
+        ld.color = toArray(l.color);
+        if (l.type == scenes::LightType::Point) {
+            ld.type = "point";
+            ld.position = toArray(l.position);
+        } else {
+            ld.type = "directional";
+            ld.direction = toArray(l.direction);
+        }
+    }
+    if (scene.shadow) d.shadow = ShadowDescription{scene.shadow->light, scene.shadow->alpha};
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const scenes::Object& o = scene.objects[i];
+        ObjectDescription& od = d.objects.emplace_back();
+        od.objectId = i + 1;
+        od.name = o.name;
+        od.material = scene.materials[std::size_t(o.material)].name;
+        od.triangles = o.mesh.triangleCount();
+        od.vertices = o.mesh.vertexCount();
+        od.mirror = o.mirror;
+        od.receiver = o.receiver;
+        od.castsShadow = o.castsShadow;
+        od.bounds = describeBounds(o.bounds);
+        if (o.mirror) od.reflectance = o.reflectance;
+        if (o.mirror || o.receiver) od.plane = {o.plane.x, o.plane.y, o.plane.z, o.plane.w};
+        if (o.mirror) d.mirrors.push_back(o.name);
+        if (o.receiver) d.receivers.push_back(o.name);
+        if (o.castsShadow) d.casters.push_back(o.name);
+    }
+    d.triangles = scene.triangleCount();
+    d.bounds = describeBounds(scene.bounds());
+    return d;
+}
+
+std::string formatVec(const glm::vec3& v) {
+    return fmt::format("({:g}, {:g}, {:g})", v.x, v.y, v.z);
+}
+
+std::string formatRoles(const scenes::Object& o) {
     std::string out;
     if (o.mirror) out += fmt::format(" mirror(reflectance {:g})", o.reflectance);
     if (o.receiver) out += " receiver";
@@ -25,81 +174,28 @@ std::string roles(const scenes::Object& o) {
     return out.empty() ? " -" : out;
 }
 
-json describe(const scenes::Scene& scene) {
-    const scenes::Camera& c = scene.camera;
-    json j;
-    j["scene"] = scene.path.string();
-    j["format"] = scenes::kFormatVersion;
-    j["hash"] = scene.contentHash;
-    j["camera"] = {{"eye", vec(c.eye)},      {"target", vec(c.target)}, {"up", vec(c.up)},
-                   {"fov_y_deg", c.fovYDeg}, {"near", c.nearClip},      {"far", c.farClip},
-                   {"width", c.width},       {"height", c.height}};
-    j["background"] = vec(scene.background);
-    j["ambient"] = vec(scene.ambient);
-    j["lights"] = json::array();
-    for (const scenes::Light& l : scene.lights) {
-        json lj = {{"type", l.type == scenes::LightType::Point ? "point" : "directional"},
-                   {"color", vec(l.color)}};
-        if (l.type == scenes::LightType::Point)
-            lj["position"] = vec(l.position);
-        else
-            lj["direction"] = vec(l.direction);
-        j["lights"].push_back(lj);
-    }
-    j["shadow"] = scene.shadow
-                      ? json{{"light", scene.shadow->light}, {"alpha", scene.shadow->alpha}}
-                      : json(nullptr);
-    j["objects"] = json::array();
-    json mirrors = json::array(), receivers = json::array(), casters = json::array();
-    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-        const scenes::Object& o = scene.objects[i];
-        json oj = {{"objectId", i + 1},
-                   {"name", o.name},
-                   {"material", scene.materials[std::size_t(o.material)].name},
-                   {"triangles", o.mesh.triangleCount()},
-                   {"vertices", o.mesh.vertexCount()},
-                   {"mirror", o.mirror},
-                   {"receiver", o.receiver},
-                   {"casts_shadow", o.castsShadow},
-                   {"bounds", {{"min", vec(o.bounds.lo)}, {"max", vec(o.bounds.hi)}}}};
-        if (o.mirror) oj["reflectance"] = o.reflectance;
-        if (o.mirror || o.receiver)
-            oj["plane"] = json::array({o.plane.x, o.plane.y, o.plane.z, o.plane.w});
-        j["objects"].push_back(oj);
-        if (o.mirror) mirrors.push_back(o.name);
-        if (o.receiver) receivers.push_back(o.name);
-        if (o.castsShadow) casters.push_back(o.name);
-    }
-    j["mirrors"] = mirrors;
-    j["receivers"] = receivers;
-    j["casters"] = casters;
-    j["triangles"] = scene.triangleCount();
-    const scenes::Bounds b = scene.bounds();
-    j["bounds"] = {{"min", vec(b.lo)}, {"max", vec(b.hi)}};
-    return j;
-}
-
-std::string names(const json& list) {
+std::string joinNames(const std::vector<std::string>& names) {
     std::string out;
-    for (const json& n : list) out += (out.empty() ? "" : ", ") + n.get<std::string>();
+    for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
     return out.empty() ? "none" : out;
 }
 
-std::string summary(const scenes::Scene& scene, const json& j) {
+std::string formatSummary(const scenes::Scene& scene, const SceneDescription& d) {
     const scenes::Camera& c = scene.camera;
     std::string out = fmt::format("scene      {} (format {}, hash {})\n", scene.path.string(),
                                   scenes::kFormatVersion, scene.contentHash);
     out += fmt::format("camera     {}x{}, eye {}, target {}, fov_y {:g} deg, near {:g}, far {:g}\n",
-                       c.width, c.height, text(c.eye), text(c.target), c.fovYDeg, c.nearClip,
-                       c.farClip);
+                       c.width, c.height, formatVec(c.eye), formatVec(c.target), c.fovYDeg,
+                       c.nearClip, c.farClip);
     out += fmt::format("lights     {}\n", scene.lights.size());
     for (std::size_t i = 0; i < scene.lights.size(); ++i) {
         const scenes::Light& l = scene.lights[i];
-        out += fmt::format(
-            "  {}: {} {} colour {}{}\n", i,
-            l.type == scenes::LightType::Point ? "point at" : "directional along",
-            text(l.type == scenes::LightType::Point ? l.position : l.direction), text(l.color),
-            scene.shadow && scene.shadow->light == int(i) ? "  (casts shadows)" : "");
+        out +=
+            fmt::format("  {}: {} {} colour {}{}\n", i,
+                        l.type == scenes::LightType::Point ? "point at" : "directional along",
+                        formatVec(l.type == scenes::LightType::Point ? l.position : l.direction),
+                        formatVec(l.color),
+                        scene.shadow && scene.shadow->light == int(i) ? "  (casts shadows)" : "");
     }
     out += scene.shadow ? fmt::format("shadow     light {}, alpha {:g}\n", scene.shadow->light,
                                       scene.shadow->alpha)
@@ -110,38 +206,36 @@ std::string summary(const scenes::Scene& scene, const json& j) {
         const scenes::Object& o = scene.objects[i];
         out += fmt::format("  {:>3} {:<16} {:>9} triangles  material {:<10}{}\n", i + 1, o.name,
                            o.mesh.triangleCount(), scene.materials[std::size_t(o.material)].name,
-                           roles(o));
+                           formatRoles(o));
     }
-    out += fmt::format("mirrors    {}\n", names(j["mirrors"]));
-    out += fmt::format("receivers  {}\n", names(j["receivers"]));
-    out += fmt::format("casters    {}\n", names(j["casters"]));
+    out += fmt::format("mirrors    {}\n", joinNames(d.mirrors));
+    out += fmt::format("receivers  {}\n", joinNames(d.receivers));
+    out += fmt::format("casters    {}\n", joinNames(d.casters));
     const scenes::Bounds b = scene.bounds();
-    out += fmt::format("bounds     {} .. {}\n", text(b.lo), text(b.hi));
+    out += fmt::format("bounds     {} .. {}\n", formatVec(b.lo), formatVec(b.hi));
     return out;
 }
 
 }  // namespace
 
-Command addInfoCommand(CLI::App& app) {
-    struct Options {
-        std::string scene;
-        std::string json;
-    };
-    auto options = std::make_shared<Options>();
+CLI::App* addInfoCommand(CLI::App& app, InfoOptions& options) {
     CLI::App* sub = app.add_subcommand("info",
                                        "Describe a scene: objects, triangles, mirrors, receivers, "
                                        "casters, lights, bounds");
-    sub->add_option("scene", options->scene, "Scene file (JSON, see scenes/README.md)")->required();
-    sub->add_option("--json", options->json,
-                    "Also write the description as JSON to FILE ('-' = stdout)")
+    sub->add_option("scene", options.scene, "Scene file (JSON, see scenes/README.md)")->required();
+    sub->add_option("--json", options.json,
+                    "Also write the description as JSON to FILE ('-' = stdout, then no text; "
+                    "default: none)")
         ->type_name("FILE");
-    return {sub, [options] {
-                const scenes::Scene scene = scenes::loadScene(options->scene);
-                const json j = describe(scene);
-                if (options->json != "-") fmt::print("{}", summary(scene, j));
-                if (!options->json.empty()) writeTextOutput(options->json, j.dump(2) + "\n");
-                return 0;
-            }};
+    return sub;
+}
+
+int runInfo(const InfoOptions& options) {
+    const scenes::Scene scene = scenes::loadScene(options.scene);
+    const SceneDescription description = describeScene(scene);
+    if (options.json != "-") fmt::print("{}", formatSummary(scene, description));
+    if (!options.json.empty()) writeJsonOutput(options.json, description);
+    return 0;
 }
 
 }  // namespace stencilref::cli

@@ -23,8 +23,9 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.fallthrough(false);
 
+    cli::InfoOptions info;
     std::vector<cli::Command> commands;
-    commands.push_back(cli::addInfoCommand(app));
+    commands.push_back({cli::addInfoCommand(app, info), [&info] { return cli::runInfo(info); }});
     commands.push_back(cli::addRasterCommand(app));
     commands.push_back(cli::addTraceCommand(app));
     CLI::App* bench =
