@@ -11,6 +11,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "raytrace/raytrace.h"
+
 namespace stencilref::cli {
 
 /// What a subcommand's parse produced: the CLI11 subcommand and how to run it.
@@ -30,7 +32,21 @@ CLI::App* addInfoCommand(CLI::App& app, InfoOptions& options);
 /// Prints what the scene holds (unless the JSON goes to stdout) and writes the JSON; returns 0.
 int runInfo(const InfoOptions& options);
 
-Command addTraceCommand(CLI::App& app);
+/// `stencilref trace SCENE -o FILE [...]`.
+struct TraceOptions {
+    std::string scene;             ///< the scene file
+    std::string output;            ///< the image, .exr (every AOV) or .png
+    std::string png;               ///< also an sRGB PNG of the colour here, or empty
+    std::string json;              ///< where to write the figures as JSON ("-" = stdout), or empty
+    raytrace::TraceConfig config;  ///< --spp, --max-depth, --threads, --layers, --virtual
+};
+
+/// Registers `trace` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addTraceCommand(CLI::App& app, TraceOptions& options);
+/// Ray traces the scene, writes the images, prints a summary line (unless the JSON goes to
+/// stdout) and writes the JSON; returns 0.
+int runTrace(const TraceOptions& options);
+
 Command addRasterCommand(CLI::App& app);
 /// `bench trace`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchTraceCommand(CLI::App& bench);

@@ -24,10 +24,12 @@ int main(int argc, char** argv) {
     app.fallthrough(false);
 
     cli::InfoOptions info;
+    cli::TraceOptions trace;
     std::vector<cli::Command> commands;
     commands.push_back({cli::addInfoCommand(app, info), [&info] { return cli::runInfo(info); }});
     commands.push_back(cli::addRasterCommand(app));
-    commands.push_back(cli::addTraceCommand(app));
+    commands.push_back(
+        {cli::addTraceCommand(app, trace), [&trace] { return cli::runTrace(trace); }});
     CLI::App* bench =
         app.add_subcommand("bench", "Benchmarks that print figures measured in one process");
     bench->require_subcommand(1);

@@ -94,7 +94,7 @@ TEST(TraceCli, WritesTheImageWithAovsAndTheJsonFigures) {
     EXPECT_TRUE(std::filesystem::exists(png));
     std::stringstream text;
     text << std::ifstream(json).rdbuf();
-    EXPECT_NE(text.str().find("\"mrays_per_second\""), std::string::npos) << text.str();
+    EXPECT_NE(text.str().find("\"mraysPerSecond\""), std::string::npos) << text.str();
     EXPECT_NE(text.str().find("\"width\": 32"), std::string::npos) << text.str();
 }
 
