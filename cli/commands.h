@@ -5,6 +5,7 @@
 /// success, 1 a comparison failed or a scene was not as expected) and throws stencilref::Error
 /// for trouble (main prints it and exits 2).
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -47,7 +48,26 @@ CLI::App* addTraceCommand(CLI::App& app, TraceOptions& options);
 /// stdout) and writes the JSON; returns 0.
 int runTrace(const TraceOptions& options);
 
-Command addRasterCommand(CLI::App& app);
+/// `stencilref raster SCENE -o FILE [...]`.
+struct RasterOptions {
+    std::string scene;                ///< the scene file
+    std::string output;               ///< the image, .exr (every AOV) or .png
+    std::string png;                  ///< also an sRGB PNG of the colour here, or empty
+    std::string variant = "stencil";  ///< "stencil" or "naive"
+    /// Per row of raster::protectionTable(), in its order: whether its --no-... toggle was given.
+    std::array<bool, 7> off{};
+    int spp = 1;             ///< samples per pixel
+    int threads = 0;         ///< llvmpipe threads, 0 = one per core
+    std::string json;        ///< where to write the result as JSON ("-" = stdout), or empty
+    std::string dumpPasses;  ///< a folder for the PNGs of every pass, or empty
+};
+
+/// Registers `raster` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options);
+/// Rasterizes the scene, writes the images, prints a summary line (unless the JSON goes to
+/// stdout) and writes the JSON; returns 0.
+int runRaster(const RasterOptions& options);
+
 /// `bench trace`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchTraceCommand(CLI::App& bench);
 /// `bench raster`, registered on the `bench` subcommand; returns it and how to run it.

@@ -25,9 +25,11 @@ int main(int argc, char** argv) {
 
     cli::InfoOptions info;
     cli::TraceOptions trace;
+    cli::RasterOptions raster;
     std::vector<cli::Command> commands;
     commands.push_back({cli::addInfoCommand(app, info), [&info] { return cli::runInfo(info); }});
-    commands.push_back(cli::addRasterCommand(app));
+    commands.push_back(
+        {cli::addRasterCommand(app, raster), [&raster] { return cli::runRaster(raster); }});
     commands.push_back(
         {cli::addTraceCommand(app, trace), [&trace] { return cli::runTrace(trace); }});
     CLI::App* bench =

@@ -1,128 +1,150 @@
 // `stencilref raster SCENE.json -o OUT.exr`: the stencil rasterizer (raster/raster.h).
 
-#include <array>
 #include <chrono>
-#include <cstdio>
-#include <memory>
+#include <cstddef>
+#include <map>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
-#include "core/aov.h"
+#include "cli/json.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "raster/raster.h"
+#include "scenes/limits.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::cli {
-namespace {}  // namespace
+namespace {
 
-Command addRasterCommand(CLI::App& app) {
-    struct Options {
-        std::string scene;
-        std::string output;
-        std::string png;
-        std::string variant = "stencil";
-        std::array<bool, 7> off{};  ///< per row of raster::protectionTable(): its toggle given
-        int spp = 1;
-        int threads = 0;
-        std::string json;
-        std::string dumpPasses;
-    };
-    auto o = std::make_shared<Options>();
+/// A sanity bound on `--threads`, which no library limit covers (scenes/limits.h has none).
+constexpr int kMaxRasterThreads = 1024;
+
+/// One pass of the frame and its time.
+struct PassFigure {
+    std::string name;  ///< raster::PassTiming's name ("scene", "mirror1.reflect", ...)
+    double ms = 0.0;   ///< milliseconds
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PassFigure, name, ms)
+
+/// `raster --json`: the settings of the frame, what rendered it and its times.
+struct RasterResult {
+    std::string scene;                 ///< the scene file as given
+    std::string output;                ///< the image written
+    std::optional<std::string> png;    ///< the PNG also written, or null
+    int width = 0;                     ///< pixels
+    int height = 0;                    ///< pixels
+    std::string variant;               ///< "stencil" or "naive"
+    std::vector<std::string> toggles;  ///< the protections turned off ("no-clip-plane", ...)
+    int spp = 0;
+    double ms = 0.0;  ///< milliseconds, from the context's creation to the read-back's end
+    std::string glRenderer;
+    std::string glVersion;
+    std::map<std::string, std::string> metadata;  ///< the image's metadata (docs/aov.md)
+    std::vector<PassFigure> passes;               ///< in the order drawn
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(RasterResult, scene, output, png, width, height, variant,
+                                   toggles, spp, ms, glRenderer, glVersion, metadata, passes)
+
+}  // namespace
+
+CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
     CLI::App* sub = app.add_subcommand(
         "raster",
         "Rasterize a scene with the stencil technique on OSMesa (OpenGL 3.3 core; llvmpipe, or\n"
         "softpipe with GALLIUM_DRIVER=softpipe): colour plus the AOVs of docs/aov.md");
-    sub->add_option("scene", o->scene, "Scene file (JSON, see scenes/README.md)")->required();
-    sub->add_option("-o,--output", o->output,
+    sub->add_option("scene", options.scene, "Scene file (JSON, see scenes/README.md)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    sub->add_option("-o,--output", options.output,
                     "Output image: .exr keeps every AOV and the metadata, .png colour only (sRGB)")
         ->required()
         ->type_name("FILE")
         ->check(extensionIn({".exr", ".png"}, "EXR or PNG"));
-    sub->add_option("--png", o->png, "Also write an sRGB PNG of the colour to FILE (default: none)")
+    sub->add_option("--png", options.png,
+                    "Also write an sRGB PNG of the colour to FILE (default: none)")
         ->type_name("FILE")
         ->check(extensionIn({".png"}, "PNG"));
-    sub->add_option("--variant", o->variant,
+    sub->add_option("--variant", options.variant,
                     "stencil: the technique complete; naive: the three stencil protections off\n"
                     "(mirror mask, accept-once shadow, receiver confinement), the rest kept")
         ->check(CLI::IsMember({"stencil", "naive"}))
         ->capture_default_str();
     const auto protections = raster::protectionTable();
-    STENCILREF_CHECK_EQ(protections.size(), o->off.size());
+    STENCILREF_CHECK_EQ(protections.size(), options.off.size());
     for (std::size_t k = 0; k < protections.size(); ++k)
-        sub->add_flag(std::string("--") + protections[k].toggle, o->off[k],
+        sub->add_flag(std::string("--") + protections[k].toggle, options.off[k],
                       std::string(protections[k].withoutIt) + " (default: off)");
-    sub->add_option("--spp", o->spp,
+    sub->add_option("--spp", options.spp,
                     "Samples per pixel (the same sub-pixel offsets as `trace`, averaged; AOVs from "
                     "the centre sample)")
-        ->check(CLI::Range(1, 4096))
+        ->check(CLI::Range(1, scenes::kMaxSpp))
         ->capture_default_str();
-    sub->add_option("--threads", o->threads,
+    sub->add_option("--threads", options.threads,
                     "llvmpipe threads (sets LP_NUM_THREADS before the context); 0 = one per core")
-        ->check(CLI::Range(0, 1024))
+        ->check(CLI::Range(0, kMaxRasterThreads))
         ->capture_default_str();
-    sub->add_option("--json", o->json,
-                    "Also write the result as JSON to FILE ('-' = stdout; default: none)")
+    sub->add_option("--json", options.json,
+                    "Also write the result as JSON to FILE ('-' = stdout, then no summary line; "
+                    "default: none)")
         ->type_name("FILE");
-    sub->add_option("--dump-passes", o->dumpPasses,
+    sub->add_option("--dump-passes", options.dumpPasses,
                     "Write the colour and the stencil (R = accept-once bit, G = receiver id / 15,\n"
                     "B = mirror id / 7) as PNGs to DIR after every pass (default: none)")
         ->type_name("DIR");
+    return sub;
+}
 
-    return {sub, [o, protections] {
-                raster::RasterConfig config;
-                config.variant =
-                    o->variant == "naive" ? raster::Variant::Naive : raster::Variant::Stencil;
-                config.protections = raster::Protections::forVariant(config.variant);
-                for (std::size_t k = 0; k < o->off.size(); ++k)
-                    if (o->off[k]) config.protections.*(protections[k].flag) = false;
-                config.spp = o->spp;
-                config.threads = o->threads;
-                config.dumpPassesDir = o->dumpPasses;
+int runRaster(const RasterOptions& options) {
+    const auto protections = raster::protectionTable();
+    raster::RasterConfig config;
+    config.variant = options.variant == "naive" ? raster::Variant::Naive : raster::Variant::Stencil;
+    config.protections = raster::Protections::forVariant(config.variant);
+    for (std::size_t k = 0; k < options.off.size(); ++k)
+        if (options.off[k]) config.protections.*(protections[k].flag) = false;
+    config.spp = options.spp;
+    config.threads = options.threads;
+    config.dumpPassesDir = options.dumpPasses;
 
-                const scenes::Scene scene = scenes::loadScene(o->scene);
-                const auto start = std::chrono::steady_clock::now();
-                raster::Rasterizer rasterizer(scene, config.threads);
-                const Image image = rasterizer.render(config);
-                const double ms = std::chrono::duration<double, std::milli>(
-                                      std::chrono::steady_clock::now() - start)
-                                      .count();
-                writeImage(image, o->output);
-                if (!o->png.empty()) writeImage(image, o->png);
+    const scenes::Scene scene = scenes::loadScene(options.scene);
+    const auto start = std::chrono::steady_clock::now();
+    raster::Rasterizer rasterizer(scene, config.threads);
+    const Image image = rasterizer.render(config);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    writeImage(image, options.output);
+    if (!options.png.empty()) writeImage(image, options.png);
 
-                std::string toggles;
-                for (const std::string& t : config.protections.disabledNames())
-                    toggles += " --" + t;
-                const std::string summary = fmt::format(
-                    "raster: {} -> {} ({}x{}, {}{}, spp {}, {:.0f} ms, {})", o->scene, o->output,
-                    image.width(), image.height(), raster::variantName(config.variant), toggles,
-                    config.spp, ms, rasterizer.glInfo().renderer);
-                if (o->json != "-") fmt::print("{}\n", summary);
-                if (!o->json.empty()) {
-                    nlohmann::json j;
-                    j["scene"] = o->scene;
-                    j["output"] = o->output;
-                    j["png"] = o->png.empty() ? nlohmann::json(nullptr) : nlohmann::json(o->png);
-                    j["width"] = image.width();
-                    j["height"] = image.height();
-                    j["variant"] = raster::variantName(config.variant);
-                    j["toggles"] = config.protections.disabledNames();
-                    j["spp"] = config.spp;
-                    j["ms"] = ms;
-                    j["glRenderer"] = rasterizer.glInfo().renderer;
-                    j["glVersion"] = rasterizer.glInfo().version;
-                    j["metadata"] = image.metadata();
-                    nlohmann::json passes = nlohmann::json::array();
-                    for (const raster::PassTiming& t : rasterizer.passTimings())
-                        passes.push_back({{"name", t.name}, {"ms", t.ms}});
-                    j["passes"] = passes;
-                    writeTextOutput(o->json, j.dump(2) + "\n");
-                }
-                return 0;
-            }};
+    std::string toggles;
+    for (const std::string& t : config.protections.disabledNames()) toggles += " --" + t;
+    if (options.json != "-")
+        fmt::print("raster: {} -> {} ({}x{}, {}{}, spp {}, {:.0f} ms, {})\n", options.scene,
+                   options.output, image.width(), image.height(),
+                   raster::variantName(config.variant), toggles, config.spp, ms,
+                   rasterizer.glInfo().renderer);
+    if (!options.json.empty()) {
+        RasterResult r;
+        r.scene = options.scene;
+        r.output = options.output;
+        if (!options.png.empty()) r.png = options.png;
+        r.width = image.width();
+        r.height = image.height();
+        r.variant = raster::variantName(config.variant);
+        r.toggles = config.protections.disabledNames();
+        r.spp = config.spp;
+        r.ms = ms;
+        r.glRenderer = rasterizer.glInfo().renderer;
+        r.glVersion = rasterizer.glInfo().version;
+        r.metadata = image.metadata();
+        for (const raster::PassTiming& t : rasterizer.passTimings())
+            r.passes.push_back({t.name, t.ms});
+        writeJsonOutput(options.json, r);
+    }
+    return 0;
 }
 
 }  // namespace stencilref::cli
