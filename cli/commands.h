@@ -18,8 +18,8 @@ namespace stencilref::cli {
 
 /// What a subcommand's parse produced: the CLI11 subcommand and how to run it.
 struct Command {
-    CLI::App* app = nullptr;
-    std::function<int()> run;
+    CLI::App* app = nullptr;   ///< the subcommand; run it when it was parsed
+    std::function<int()> run;  ///< does the work and returns the exit code
 };
 
 /// `stencilref info SCENE [--json FILE]`.

@@ -1,5 +1,6 @@
 // stencilref: the command-line layer over the libraries. Every subcommand lives in its own file
-// (cli/<name>.cpp) and is registered here; errors print once, exit codes follow diff(1).
+// (cli/<name>.cpp) and is registered here; errors print once, exit codes follow diff(1). What a
+// user sees (outputs, JSON keys, exit codes, the error line) is documented in docs/cli.md.
 
 #include <cstdio>
 #include <vector>
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.fallthrough(false);
 
+    // What parsing fills in; each run* reads it once parsing succeeded.
     cli::InfoOptions info;
     cli::TraceOptions trace;
     cli::RasterOptions raster;

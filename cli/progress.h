@@ -9,9 +9,13 @@ namespace stencilref::cli {
 /// Draws `label [#####.....]  42%  3.1 s` on stderr, redrawn in place.
 class ProgressBar {
 public:
+    /// A bar named `label` (kept, not copied: pass a literal), its clock started now.
     explicit ProgressBar(const char* label);
+    /// Clears the line (finish()).
     ~ProgressBar();
+    /// Not copyable: one bar owns its line of the terminal.
     ProgressBar(const ProgressBar&) = delete;
+    /// Not copyable: one bar owns its line of the terminal.
     ProgressBar& operator=(const ProgressBar&) = delete;
 
     /// Shows `fraction` in [0, 1]; callers never call it concurrently.
@@ -20,10 +24,10 @@ public:
     void finish();
 
 private:
-    const char* m_label;
-    bool m_enabled;
-    bool m_drawn = false;
-    std::chrono::steady_clock::time_point m_start;
+    const char* m_label;                            ///< what precedes the bar
+    bool m_enabled;                                 ///< stderr is a terminal
+    bool m_drawn = false;                           ///< the line holds a bar to clear
+    std::chrono::steady_clock::time_point m_start;  ///< when the bar was made
 };
 
 }  // namespace stencilref::cli
