@@ -1,13 +1,19 @@
-// The stencilref executable as a user meets it: exit codes, the one-line error format, `info`.
+// The stencilref executable as a user meets it: exit codes, the one-line error format, `info`,
+// the conventions of every JSON output and of --help (docs/cli.md).
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "scenes/limits.h"
 #include "tests/support/run_cli.h"
+#include "tests/support/tiny_scene.h"
 
 namespace {
 
@@ -20,6 +26,36 @@ std::filesystem::path scratch(const std::string& name) {
 }
 
 const std::string kScenes = std::string(STENCILREF_SOURCE_DIR) + "/scenes/";
+
+std::string tinyScene() { return stencilref::testing::writeTinyScene("cli_test"); }
+
+/// Adds to `bad` the path of every key in `j`, at any depth, that is not camelCase.
+void collectNonCamelCaseKeys(const nlohmann::json& j, const std::string& at,
+                             std::vector<std::string>& bad) {
+    static const std::regex kCamelCase("[a-z][A-Za-z0-9]*");
+    if (j.is_object()) {
+        for (const auto& [key, value] : j.items()) {
+            if (!std::regex_match(key, kCamelCase) || key.find('_') != std::string::npos)
+                bad.push_back(at + "/" + key);
+            collectNonCamelCaseKeys(value, at + "/" + key, bad);
+        }
+    } else if (j.is_array()) {
+        for (std::size_t i = 0; i < j.size(); ++i)
+            collectNonCamelCaseKeys(j[i], at + "/" + std::to_string(i), bad);
+    }
+}
+
+/// The keys of `j`, at any depth, that are not camelCase, as JSON pointers.
+std::vector<std::string> nonCamelCaseKeys(const nlohmann::json& j) {
+    std::vector<std::string> bad;
+    collectNonCamelCaseKeys(j, "", bad);
+    return bad;
+}
+
+nlohmann::json readJson(const std::filesystem::path& path) {
+    std::ifstream in(path);
+    return nlohmann::json::parse(in);
+}
 
 TEST(Cli, VersionAndHelpExitZero) {
     const CliRun version = run("--version");
@@ -90,6 +126,113 @@ TEST(Cli, InfoJsonFileIsWrittenWhole) {
     // Nothing but the file itself is left in the folder (no temporary names).
     for (const auto& entry : std::filesystem::directory_iterator(path.parent_path()))
         EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos);
+}
+
+TEST(Cli, CamelCaseCheckFindsSnakeCaseKeysAtAnyDepth) {
+    const auto j = nlohmann::json::parse(
+        R"({"okKey": [{"deep_key": 1}], "alsoOk": {"inner": {"Upper": 2}}, "fine2": null})");
+    EXPECT_EQ(nonCamelCaseKeys(j),
+              (std::vector<std::string>{"/alsoOk/inner/Upper", "/okKey/0/deep_key"}));
+}
+
+TEST(Cli, InfoJsonKeysAreCamelCase) {
+    for (const char* scene : {"demo.json", "sun.json", "teapot.json"}) {
+        const CliRun r = run("info '" + kScenes + scene + "' --json -");
+        ASSERT_EQ(r.status, 0) << r.out;
+        const auto j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(nonCamelCaseKeys(j), std::vector<std::string>{}) << scene;
+        EXPECT_TRUE(j["camera"].contains("fovYDeg")) << r.out;
+        EXPECT_TRUE(j["objects"][0].contains("castsShadow")) << r.out;
+    }
+}
+
+TEST(Cli, TraceJsonKeysAreCamelCase) {
+    const auto json = scratch("tiny.trace.json");
+    const CliRun r = run("trace '" + tinyScene() + "' -o '" + scratch("tiny.trace.exr").string() +
+                         "' --layers --virtual --threads 1 --json '" + json.string() + "'");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto j = readJson(json);
+    EXPECT_EQ(nonCamelCaseKeys(j), std::vector<std::string>{}) << j.dump(2);
+    EXPECT_EQ(j["maxDepth"], 4);
+    EXPECT_EQ(j["png"], nullptr);
+    EXPECT_EQ(j["rays"]["total"],
+              j["rays"]["primary"].get<double>() + j["rays"]["shadow"].get<double>() +
+                  j["rays"]["reflection"].get<double>() + j["rays"]["virtual"].get<double>());
+    for (const char* key : {"buildSeconds", "renderSeconds", "mraysPerSecond", "embreeBytes"})
+        EXPECT_TRUE(j[key].is_number()) << key;
+}
+
+TEST(Cli, RasterJsonKeysAreCamelCase) {
+    const auto json = scratch("tiny.raster.json");
+    const auto png = scratch("tiny.raster.png");
+    const CliRun r = run("raster '" + tinyScene() + "' -o '" + scratch("tiny.raster.exr").string() +
+                         "' --png '" + png.string() + "' --no-clip-plane --threads 1 --json '" +
+                         json.string() + "'");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto j = readJson(json);
+    EXPECT_EQ(nonCamelCaseKeys(j), std::vector<std::string>{}) << j.dump(2);
+    EXPECT_EQ(j["width"], 32);
+    EXPECT_EQ(j["png"], png.string());
+    EXPECT_EQ(j["toggles"], nlohmann::json::array({"no-clip-plane"}));
+    EXPECT_TRUE(j["glRenderer"].is_string());
+    EXPECT_EQ(j["metadata"]["renderer"], "raster");
+    ASSERT_TRUE(j["passes"].is_array());
+    ASSERT_FALSE(j["passes"].empty());
+    EXPECT_TRUE(j["passes"][0]["ms"].is_number());
+}
+
+TEST(Cli, RasterMissingSceneExitsTwoNamingTheFile) {
+    const std::string missing = scratch("no-such-scene.json").string();
+    const CliRun r = run("raster '" + missing + "' -o '" + scratch("x.exr").string() + "'");
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_EQ(r.out.rfind("stencilref: error: ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find(missing), std::string::npos) << r.out;
+}
+
+TEST(Cli, OptionsOutOfRangeExitTwoNamingTheOption) {
+    using stencilref::scenes::kMaxMirrorDepth;
+    using stencilref::scenes::kMaxSpp;
+    const std::string scene = "'" + tinyScene() + "' -o '" + scratch("range.exr").string() + "'";
+    const struct {
+        std::string arguments;
+        std::string option;
+    } cases[] = {
+        {"trace " + scene + " --spp " + std::to_string(kMaxSpp + 1), "--spp"},
+        {"trace " + scene + " --max-depth " + std::to_string(kMaxMirrorDepth + 1), "--max-depth"},
+        {"raster " + scene + " --spp 0", "--spp"},
+        {"raster " + scene + " --spp " + std::to_string(kMaxSpp + 1), "--spp"},
+        {"raster " + scene + " --threads -1", "--threads"},
+        {"raster " + scene + " --variant fancy", "--variant"},
+    };
+    for (const auto& c : cases) {
+        const CliRun r = run(c.arguments);
+        EXPECT_EQ(r.status, 2) << c.arguments << "\n" << r.out;
+        EXPECT_EQ(r.out.rfind("stencilref: error: " + c.option, 0), 0u) << r.out;
+    }
+}
+
+TEST(Cli, HelpGivesTheDefaultOfEveryOption) {
+    // CLI11 shows a captured default as TYPE=VALUE; flags and options without one say
+    // "default: ..." in their description; required ones have none.
+    static const std::regex kDefault(R"(\S=\S|default: |REQUIRED)");
+    for (const char* command : {"info", "trace", "raster"}) {
+        const CliRun r = run(std::string(command) + " --help");
+        ASSERT_EQ(r.status, 0) << r.out;
+        // One entry per option: its first line starts with "  -", continuations with spaces.
+        std::vector<std::string> entries;
+        std::istringstream lines(r.out.substr(r.out.find("Options:")));
+        for (std::string line; std::getline(lines, line);) {
+            if (line.rfind("  -", 0) == 0)
+                entries.push_back(line);
+            else if (!entries.empty() && line.rfind("   ", 0) == 0)
+                entries.back() += line;
+        }
+        ASSERT_GT(entries.size(), 1u) << r.out;
+        for (const std::string& e : entries) {
+            if (e.find("--help") != std::string::npos) continue;
+            EXPECT_TRUE(std::regex_search(e, kDefault)) << command << ": " << e;
+        }
+    }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "core/aov.h"
 #include "core/image.h"
 #include "tests/support/run_cli.h"
+#include "tests/support/tiny_scene.h"
 
 namespace {
 
@@ -22,26 +23,7 @@ std::filesystem::path scratch(const std::string& name) {
     return stencilref::testing::scratchPath("trace_cli_test", name);
 }
 
-/// A tiny copy of the demo scene's layout (no textures), so the runs stay fast.
-std::string writeTinyScene() {
-    const auto path = scratch("tiny.json");
-    std::ofstream(path) << R"({
-  "format": 1,
-  "camera": {"eye": [0, 2.5, -6], "target": [0, 0.8, 0.5], "width": 32, "height": 24},
-  "lights": [{"type": "point", "position": [2.5, 6, -3], "color": [0.9, 0.9, 0.85]}],
-  "shadow": {"light": 0, "alpha": 0.5},
-  "objects": [
-    {"name": "ground", "mesh": {"type": "grid", "size": [10, 10], "divisions": [2, 2]},
-     "receiver": true},
-    {"name": "mirror", "mesh": {"type": "quad", "size": [4, 3]},
-     "transform": {"rotate_deg": [0, 180, 0], "translate": [0, 1.5, 3]},
-     "mirror": {"reflectance": 0.9}},
-    {"name": "crate", "mesh": {"type": "box", "size": [1, 1, 1]},
-     "transform": {"translate": [0, 0.5, 0.5]}}
-  ]
-})";
-    return path.string();
-}
+std::string writeTinyScene() { return stencilref::testing::writeTinyScene("trace_cli_test"); }
 
 struct BadArguments {
     std::string arguments;
