@@ -1,28 +1,76 @@
 #pragma once
-/// The subcommands of the `stencilref` executable. Each add*Command registers a CLI11
-/// subcommand on `app` and returns the function that runs it once parsing succeeded; that
-/// function returns the exit code (0 success, 1 a comparison failed or a scene was not as
-/// expected) and throws stencilref::Error for trouble (main prints it and exits 2).
+/// The subcommands of the `stencilref` executable (docs/cli.md). Each has an options struct, an
+/// add*Command that registers it and its options on CLI11 (binding them to the struct), and a
+/// run* function that does the work once parsing succeeded. run* returns the exit code (0
+/// success, 1 a comparison failed or a scene was not as expected) and throws stencilref::Error
+/// for trouble (main prints it and exits 2).
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "raytrace/raytrace.h"
+
 namespace stencilref::cli {
 
 /// What a subcommand's parse produced: the CLI11 subcommand and how to run it.
 struct Command {
-    CLI::App* app = nullptr;
-    std::function<int()> run;
+    CLI::App* app = nullptr;   ///< the subcommand; run it when it was parsed
+    std::function<int()> run;  ///< does the work and returns the exit code
 };
 
-Command addInfoCommand(CLI::App& app);
-Command addTraceCommand(CLI::App& app);
-Command addRasterCommand(CLI::App& app);
-/// `bench trace` and `bench raster`, registered on the `bench` subcommand.
+/// `stencilref info SCENE [--json FILE]`.
+struct InfoOptions {
+    std::string scene;  ///< the scene file
+    std::string json;   ///< where to write the description as JSON ("-" = stdout), or empty
+};
+
+/// Registers `info` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addInfoCommand(CLI::App& app, InfoOptions& options);
+/// Prints what the scene holds (unless the JSON goes to stdout) and writes the JSON; returns 0.
+int runInfo(const InfoOptions& options);
+
+/// `stencilref trace SCENE -o FILE [...]`.
+struct TraceOptions {
+    std::string scene;             ///< the scene file
+    std::string output;            ///< the image, .exr (every AOV) or .png
+    std::string png;               ///< also an sRGB PNG of the colour here, or empty
+    std::string json;              ///< where to write the figures as JSON ("-" = stdout), or empty
+    raytrace::TraceConfig config;  ///< --spp, --max-depth, --threads, --layers, --virtual
+};
+
+/// Registers `trace` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addTraceCommand(CLI::App& app, TraceOptions& options);
+/// Ray traces the scene, writes the images, prints a summary line (unless the JSON goes to
+/// stdout) and writes the JSON; returns 0.
+int runTrace(const TraceOptions& options);
+
+/// `stencilref raster SCENE -o FILE [...]`.
+struct RasterOptions {
+    std::string scene;                ///< the scene file
+    std::string output;               ///< the image, .exr (every AOV) or .png
+    std::string png;                  ///< also an sRGB PNG of the colour here, or empty
+    std::string variant = "stencil";  ///< "stencil" or "naive"
+    /// Per row of raster::protectionTable(), in its order: whether its --no-... toggle was given.
+    std::array<bool, 7> off{};
+    int spp = 1;             ///< samples per pixel
+    int threads = 0;         ///< llvmpipe threads, 0 = one per core
+    std::string json;        ///< where to write the result as JSON ("-" = stdout), or empty
+    std::string dumpPasses;  ///< a folder for the PNGs of every pass, or empty
+};
+
+/// Registers `raster` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options);
+/// Rasterizes the scene, writes the images, prints a summary line (unless the JSON goes to
+/// stdout) and writes the JSON; returns 0.
+int runRaster(const RasterOptions& options);
+
+/// `bench trace`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchTraceCommand(CLI::App& bench);
+/// `bench raster`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchRasterCommand(CLI::App& bench);
 
 /// Writes `text` to `path` through a temporary file renamed into place; "-" is stdout.
