@@ -1,4 +1,14 @@
-# compare: image differences, maps, the technique-aware diagnosis and the verdict (to come).
-add_library(stencilref_compare INTERFACE)
+# compare: image differences, the technique's diagnosis and the verdict (compare/compare.h).
+add_library(stencilref_compare
+    compare.cpp
+    diagnosis.cpp
+    hints.cpp
+    maps.cpp
+    metadata.cpp
+    metrics.cpp
+    perceptual.cpp
+)
 add_library(stencilref::compare ALIAS stencilref_compare)
-target_link_libraries(stencilref_compare INTERFACE stencilref::core)
+target_link_libraries(stencilref_compare
+    PUBLIC stencilref::core
+    PRIVATE OpenImageIO::OpenImageIO TBB::tbb fmt::fmt stencilref::warnings)

@@ -1,8 +1,256 @@
 #pragma once
-/// compare: not written yet. It will hold
-///   CompareResult compare(const Image& reference, const Image& test, const CompareConfig&);
-/// generic metrics (mean/max absolute error with its pixel and channel, RMSE, PSNR, percentiles,
-/// pixels over the warn and fail thresholds), difference maps, and the technique-aware
-/// classification of failing pixels (nonfinite, edge, mirror_leak, reflection_mismatch,
-/// double_blend, shadow_overhang, false_shadow, missing_shadow, other) that decides the verdict.
-/// It knows images and the AOV contract of core/aov.h, never the renderers.
+/// compare: says whether two images agree and, when the reference carries the AOVs of
+/// docs/aov.md, why they do not. Generic metrics first (as idiff reports them, without its false
+/// passes), then every failing pixel gets exactly one artifact class of the stencil technique,
+/// and the classes decide the verdict (docs/compare.md).
+///
+/// Conventions: pixel (x, y) has row 0 at the top. Colour planes hold linear RGB; comparing in
+/// sRGB encodes them first (R, G, B only; A and AOV channels are compared raw). Thresholds are in
+/// units of 1/255 of the compared values, whichever the space. Error values in the result are in
+/// the compared space with 1.0 as full scale. This module knows images and the AOV contract of
+/// core/aov.h, never the renderers.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+
+namespace stencilref::compare {
+
+/// Where colour differences are measured.
+enum class Space {
+    Srgb,    ///< as a viewer sees them: linear R, G, B encoded with the sRGB transfer function
+    Linear,  ///< the stored linear values
+};
+
+/// One AOV channel compared raw, besides the colour (`--channels objectId,Z:0.001`).
+struct ChannelTolerance {
+    std::string name;        ///< the EXR channel name, e.g. "objectId"
+    double tolerance = 0.0;  ///< largest absolute difference that still agrees (0: exact)
+};
+
+/// The artifact classes, in the order they are decided. None marks a pixel that does not fail.
+enum class ArtifactClass : std::uint8_t {
+    None,
+    Nonfinite,           ///< NaN or Inf in a compared channel (Z = +inf excepted)
+    Edge,                ///< a discontinuity shifted by at most the edge radius
+    MirrorLeak,          ///< reflected content outside the reference's mirrors
+    ReflectionMismatch,  ///< wrong inside a mirror, but not a shadow of the same receiver
+    DoubleBlend,         ///< a receiver's shadow blended k >= 2 times
+    ShadowOverhang,      ///< shadow beyond a receiver
+    FalseShadow,         ///< shadow where the reference is lit
+    MissingShadow,       ///< lit where the reference is in shadow
+    Other,               ///< every other failing pixel
+};
+/// The classes after None, in their order.
+inline constexpr int kClassCount = 9;
+
+/// The class's name in reports and JSON ("mirror_leak", ...); "none" for None.
+const char* className(ArtifactClass cls);
+/// The class's colour in the class map, sRGB 8-bit; None is black.
+std::array<std::uint8_t, 3> classColour(ArtifactClass cls);
+
+/// How to compare. Defaults are the documented ones (docs/compare.md).
+struct CompareConfig {
+    Space space = Space::Srgb;
+    /// A pixel fails when a compared colour channel differs by more than this (1/255 units).
+    double failThreshold = 3.0;
+    /// A pixel warns when a compared colour channel differs by more than this (1/255 units);
+    /// decided on its own, whether or not anything fails.
+    double warnThreshold = 1.0;
+    /// Share of the image (percent) that may fail: without the diagnosis, all failing pixels
+    /// together (default 0: any failing pixel fails, as idiff); with it, the classes without a
+    /// budget of their own together (default 0.1).
+    std::optional<double> failPercent;
+    /// Radius of the edge tolerance in pixels (Chebyshev distance).
+    int edgeRadius = 1;
+    /// Share of the image (percent) that `edge` pixels may cover.
+    double edgeBudget = 0.5;
+    /// Also compare A (raw, thresholds as for colour).
+    bool compareAlpha = false;
+    /// AOV channels compared raw; each must exist in both images.
+    std::vector<ChannelTolerance> channels;
+    /// Compare images from different scenes or with a different shadow alpha.
+    bool force = false;
+    /// Let a warning fail the verdict.
+    bool warnAsError = false;
+    /// Add Hector Yee's perceptual metric (OpenImageIO), advisory: never in the verdict.
+    bool perceptual = false;
+    /// Keep the class of every pixel in CompareResult::classMap (for makeClassMap).
+    bool keepClassMap = false;
+    /// How the images are named in messages and errors (the CLI passes the file names).
+    std::string referenceName = "reference";
+    std::string testName = "test";
+    /// Worker threads; 0 = all cores. The result is the same whatever the count.
+    int threads = 0;
+};
+
+/// An inclusive pixel rectangle, row 0 at the top.
+struct BoundingBox {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+/// The largest difference of one compared value.
+struct MaxError {
+    double value = 0.0;      ///< |reference − test| in the compared space
+    int x = 0, y = 0;        ///< its pixel (the first in row order when several tie)
+    std::string channel;     ///< its channel ("G")
+    double reference = 0.0;  ///< the reference's value there, in the compared space
+    double test = 0.0;       ///< the test's value there, in the compared space
+};
+
+/// NaN and Inf values of one compared channel in each image.
+struct NonfiniteCount {
+    std::string channel;
+    std::size_t reference = 0;
+    std::size_t test = 0;
+};
+
+/// The generic metrics over the compared colour channels of the finite pixels.
+struct Metrics {
+    std::size_t pixels = 0;        ///< width × height
+    std::size_t finitePixels = 0;  ///< pixels whose compared values are all finite
+    double meanError = 0.0;        ///< mean |Δ| over finite pixels and colour channels
+    double rmse = 0.0;             ///< root of the mean squared Δ, same values
+    /// 20·log10(peak / rmse); nullopt when rmse is 0 (identical) or undefined.
+    std::optional<double> psnr;
+    double psnrPeak = 1.0;  ///< the peak value the PSNR is stated for (full scale)
+    MaxError maxError;
+    /// Per-pixel error (the largest |Δ| over the colour channels of the pixel), nearest rank.
+    double p50 = 0.0, p95 = 0.0, p99 = 0.0;
+    /// Pixels over the warn threshold, failing pixels included.
+    std::size_t pixelsOverWarn = 0;
+    /// Failing pixels: a colour channel over the fail threshold, an AOV channel over its
+    /// tolerance, or a nonfinite compared value.
+    std::size_t pixelsOverFail = 0;
+    /// Pixels with a NaN or Inf among their compared values (in either image).
+    std::size_t nonfinitePixels = 0;
+    /// Per compared channel, those with a NaN or Inf in either image.
+    std::vector<NonfiniteCount> nonfinite;
+};
+
+/// The comparison of one AOV channel asked for in CompareConfig::channels.
+struct ChannelResult {
+    std::string name;
+    double tolerance = 0.0;
+    double meanError = 0.0;  ///< over the pixels where both values are finite or equal
+    MaxError maxError;
+    std::size_t pixelsOverTolerance = 0;
+};
+
+/// One artifact class's share of the failing pixels.
+struct ClassResult {
+    ArtifactClass cls = ArtifactClass::Other;
+    std::size_t pixels = 0;
+    std::optional<BoundingBox> box;  ///< nullopt when the class has no pixel
+};
+
+/// A class the diagnosis could not decide, and why (a missing input).
+struct NotDiagnosable {
+    ArtifactClass cls = ArtifactClass::Other;
+    std::string reason;
+};
+
+/// The blend count k of the double_blend pixels.
+struct DoubleBlendReport {
+    std::optional<double> alpha;  ///< the shadow alpha of the metadata
+    bool kEstimated = false;      ///< whether k was estimated from luminance (0 < alpha < 1)
+    std::string note;             ///< why it was not, when it was not
+    std::map<int, std::size_t> histogram;  ///< k → double_blend pixels
+    std::size_t fromLuminance = 0;         ///< pixels whose k came from linear luminance
+    std::size_t fromShadowLayers = 0;      ///< pixels whose k came from the test's shadowLayers
+};
+
+/// Multiple shadow layers on receiver pixels, according to each image (the test must carry
+/// `stencil`, both `shadowLayers`).
+struct LayerReport {
+    std::size_t receiverPixels = 0;     ///< pixels the test's stencil marks as a receiver's
+    std::size_t referenceMultiple = 0;  ///< of those, reference shadowLayers >= 2
+    std::size_t testMultiple = 0;       ///< of those, test shadowLayers >= 2
+    std::size_t disagree = 0;           ///< of those, one says >= 2 and the other does not
+    std::optional<BoundingBox> disagreeBox;
+};
+
+/// The technique's diagnosis (when the reference carries the AOVs).
+struct Diagnosis {
+    bool ran = false;  ///< false: the reference has no AOVs; classes are empty
+    /// One entry per class in order (Nonfinite .. Other).
+    std::array<ClassResult, kClassCount> classes{};
+    std::vector<NotDiagnosable> notDiagnosable;
+    /// `other` pixels that a class that could not be diagnosed might have explained: these have
+    /// no budget.
+    std::size_t undiagnosedPixels = 0;
+    DoubleBlendReport doubleBlend;
+    std::optional<LayerReport> layers;
+
+    /// The entry of `cls` (not None).
+    const ClassResult& of(ArtifactClass cls) const { return classes[std::size_t(cls) - 1]; }
+};
+
+/// The advisory perceptual metric.
+struct PerceptualResult {
+    std::size_t pixelsFailed = 0;  ///< pixels Yee's metric sees as different
+    double maxError = 0.0;
+    int x = 0, y = 0;  ///< the worst pixel
+};
+
+/// What the image pair's metadata said.
+struct ProvenanceReport {
+    bool referenceKnown = false;  ///< the reference has stencilref metadata
+    bool testKnown = false;
+    std::optional<double> shadowAlpha;  ///< the reference's (nullopt: none or unknown)
+    std::optional<int> referenceMaxDepth, testMaxDepth;
+};
+
+/// The verdict and its reason.
+enum class Status { Pass, Warn, Fail };
+
+/// "pass", "warn" or "fail".
+const char* statusName(Status status);
+
+/// Everything compare() found.
+struct CompareResult {
+    int width = 0, height = 0;
+    Space space = Space::Srgb;
+    /// The compared colour channels ("R", "G", "B", maybe "A").
+    std::vector<std::string> colourChannels;
+    Metrics metrics;
+    std::vector<ChannelResult> channels;  ///< one per CompareConfig::channels entry
+    Diagnosis diagnosis;
+    ProvenanceReport provenance;
+    /// Facts about the inputs a user should know (unknown provenance, a different max depth).
+    std::vector<std::string> notes;
+    /// One line per set-up mistake that explains a test differing everywhere (flipped, ...).
+    std::vector<std::string> hints;
+    std::optional<PerceptualResult> perceptual;
+    Status status = Status::Pass;
+    std::string reason;  ///< one sentence: why the verdict is what it is
+    /// The class of every pixel (row-major, row 0 at the top) when CompareConfig::keepClassMap.
+    std::vector<ArtifactClass> classMap;
+
+    /// The exit code of the verdict: 0 pass or warn, 1 fail (a warning fails with warnAsError).
+    int exitCode() const { return status == Status::Fail ? 1 : 0; }
+};
+
+/// Compares `test` against `reference`. The images must have the same size and every compared
+/// channel; their metadata must agree on the sampling (and on scene and shadow alpha unless
+/// `force`). Throws stencilref::Error naming the image (config's names) otherwise. "The images
+/// differ" is a result, never an error.
+CompareResult compare(const Image& reference, const Image& test, const CompareConfig& config);
+
+/// |reference − test| × scale as a heat map (black, red, yellow, white as the difference grows
+/// to 1), the largest over the compared colour channels, in the config's space; nonfinite pixels
+/// are magenta. Colour planes hold linear values, so writeImage's PNG shows the map's colours.
+Image makeDiffMap(const Image& reference, const Image& test, const CompareConfig& config,
+                  double scale);
+
+/// Each pixel in the colour of its class (classColour); passing pixels show the reference's
+/// luminance, dimmed, so the classes can be placed. `result` must hold a classMap.
+Image makeClassMap(const Image& reference, const CompareResult& result);
+
+}  // namespace stencilref::compare

@@ -1,0 +1,308 @@
+// compare(): checks the inputs, runs the metrics pass, the diagnosis when the reference carries
+// the AOVs, the advisory extras, and decides the verdict from the classes and their budgets.
+
+#include "compare/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "compare/detail/metrics.h"
+#include "compare/detail/pixels.h"
+#include "core/aov.h"
+#include "core/error.h"
+
+namespace stencilref::compare {
+
+namespace {
+
+/// The share of the image, in percent, above which the hints are looked for: a set-up mistake
+/// makes the test differ nearly everywhere.
+constexpr double kHintFailPercent = 10.0;
+
+struct ClassInfo {
+    ArtifactClass cls;
+    const char* name;
+    std::array<std::uint8_t, 3> colour;
+};
+
+constexpr std::array<ClassInfo, kClassCount + 1> kClasses = {{
+    {ArtifactClass::None, "none", {0, 0, 0}},
+    {ArtifactClass::Nonfinite, "nonfinite", {255, 0, 255}},
+    {ArtifactClass::Edge, "edge", {255, 255, 0}},
+    {ArtifactClass::MirrorLeak, "mirror_leak", {0, 255, 255}},
+    {ArtifactClass::ReflectionMismatch, "reflection_mismatch", {0, 110, 255}},
+    {ArtifactClass::DoubleBlend, "double_blend", {255, 0, 0}},
+    {ArtifactClass::ShadowOverhang, "shadow_overhang", {255, 140, 0}},
+    {ArtifactClass::FalseShadow, "false_shadow", {150, 60, 255}},
+    {ArtifactClass::MissingShadow, "missing_shadow", {0, 220, 0}},
+    {ArtifactClass::Other, "other", {255, 255, 255}},
+}};
+
+static_assert([] {
+    for (std::size_t i = 0; i < kClasses.size(); ++i)
+        if (std::size_t(kClasses[i].cls) != i) return false;
+    return true;
+}());
+
+void checkConfig(const CompareConfig& c) {
+    const auto bad = [](const std::string& what) { return Error({}, "compare: " + what); };
+    if (!(c.failThreshold >= 0.0) || !std::isfinite(c.failThreshold))
+        throw bad(fmt::format("fail threshold {} is not a non-negative number", c.failThreshold));
+    if (!(c.warnThreshold >= 0.0) || !std::isfinite(c.warnThreshold))
+        throw bad(fmt::format("warn threshold {} is not a non-negative number", c.warnThreshold));
+    if (c.failPercent && !(*c.failPercent >= 0.0 && *c.failPercent <= 100.0))
+        throw bad(fmt::format("fail percentage {} is not in [0, 100]", *c.failPercent));
+    if (!(c.edgeBudget >= 0.0 && c.edgeBudget <= 100.0))
+        throw bad(fmt::format("edge budget {} is not in [0, 100]", c.edgeBudget));
+    if (c.edgeRadius < 0 || c.edgeRadius > 64)
+        throw bad(fmt::format("edge radius {} is not in [0, 64]", c.edgeRadius));
+    if (c.threads < 0) throw bad(fmt::format("thread count {} is negative", c.threads));
+    for (const ChannelTolerance& ch : c.channels) {
+        if (ch.name.empty()) throw bad("an empty channel name");
+        if (ch.name == "R" || ch.name == "G" || ch.name == "B" || ch.name == "A")
+            throw bad(fmt::format("channel '{}' is a colour channel, not an AOV", ch.name));
+        if (!(ch.tolerance >= 0.0) || !std::isfinite(ch.tolerance))
+            throw bad(fmt::format("channel '{}': tolerance {} is not a non-negative number",
+                                  ch.name, ch.tolerance));
+    }
+}
+
+std::size_t budgetPixels(double percent, std::size_t pixels) {
+    return std::size_t(std::floor(percent / 100.0 * double(pixels)));
+}
+
+std::string percentText(double percent) { return fmt::format("{:g} %", percent); }
+
+/// Decides status and reason from the metrics and the classes.
+void decideVerdict(CompareResult& r, const CompareConfig& c) {
+    const Metrics& m = r.metrics;
+    std::vector<std::string> failures;
+    const std::string thresholds = fmt::format("{:g}/255", c.failThreshold);
+    if (r.diagnosis.ran) {
+        const Diagnosis& d = r.diagnosis;
+        const auto count = [&](ArtifactClass cls) { return d.of(cls).pixels; };
+        for (const ArtifactClass cls :
+             {ArtifactClass::Nonfinite, ArtifactClass::MirrorLeak, ArtifactClass::DoubleBlend,
+              ArtifactClass::ShadowOverhang, ArtifactClass::FalseShadow})
+            if (count(cls) > 0)
+                failures.push_back(fmt::format("{} {}", count(cls), className(cls)));
+        const std::size_t edgeBudget = budgetPixels(c.edgeBudget, m.pixels);
+        if (count(ArtifactClass::Edge) > edgeBudget)
+            failures.push_back(fmt::format("{} edge, over the edge budget of {} ({})",
+                                           count(ArtifactClass::Edge), edgeBudget,
+                                           percentText(c.edgeBudget)));
+        if (d.undiagnosedPixels > 0) {
+            std::vector<std::string> names;
+            for (const NotDiagnosable& n : d.notDiagnosable) names.emplace_back(className(n.cls));
+            names.erase(std::unique(names.begin(), names.end()), names.end());
+            failures.push_back(
+                fmt::format("{} undiagnosed (other with no budget: {} could not "
+                            "be diagnosed)",
+                            d.undiagnosedPixels, fmt::join(names, ", ")));
+        }
+        const double percent = c.failPercent.value_or(0.1);
+        const std::size_t rest = count(ArtifactClass::ReflectionMismatch) +
+                                 count(ArtifactClass::MissingShadow) + count(ArtifactClass::Other) -
+                                 d.undiagnosedPixels;
+        const std::size_t budget = budgetPixels(percent, m.pixels);
+        if (rest > budget)
+            failures.push_back(
+                fmt::format("{} reflection_mismatch, missing_shadow and other, "
+                            "over the budget of {} ({})",
+                            rest, budget, percentText(percent)));
+    } else {
+        if (m.nonfinitePixels > 0)
+            failures.push_back(fmt::format("{} with NaN or Inf", m.nonfinitePixels));
+        const double percent = c.failPercent.value_or(0.0);
+        const std::size_t budget = budgetPixels(percent, m.pixels);
+        if (m.pixelsOverFail > budget)
+            failures.push_back(
+                percent > 0.0
+                    ? fmt::format("{} over the fail threshold {}, over the budget of {} ({})",
+                                  m.pixelsOverFail, thresholds, budget, percentText(percent))
+                    : fmt::format("{} over the fail threshold {}", m.pixelsOverFail, thresholds));
+    }
+    if (!failures.empty()) {
+        r.status = Status::Fail;
+        r.reason = fmt::format("pixels: {}", fmt::join(failures, "; "));
+        return;
+    }
+    if (m.pixelsOverWarn > 0) {
+        r.status = c.warnAsError ? Status::Fail : Status::Warn;
+        r.reason = fmt::format("{} pixels over the warn threshold {:g}/255", m.pixelsOverWarn,
+                               c.warnThreshold);
+        if (m.pixelsOverFail > 0)
+            r.reason += fmt::format(", of which {} fail within their budgets", m.pixelsOverFail);
+        if (c.warnAsError) r.reason += " (warnings fail)";
+        return;
+    }
+    r.status = Status::Pass;
+    r.reason = fmt::format("no pixel over the warn threshold {:g}/255", c.warnThreshold);
+}
+
+}  // namespace
+
+const char* className(ArtifactClass cls) { return kClasses[std::size_t(cls)].name; }
+
+std::array<std::uint8_t, 3> classColour(ArtifactClass cls) {
+    return kClasses[std::size_t(cls)].colour;
+}
+
+const char* statusName(Status status) {
+    switch (status) {
+        case Status::Pass:
+            return "pass";
+        case Status::Warn:
+            return "warn";
+        case Status::Fail:
+            return "fail";
+    }
+    return "fail";
+}
+
+namespace detail {
+
+void forEachRow(int height, int threads, const std::function<void(int)>& body) {
+    const auto run = [&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, height),
+                          [&](const tbb::blocked_range<int>& r) {
+                              for (int y = r.begin(); y < r.end(); ++y) body(y);
+                          });
+    };
+    if (threads > 0) {
+        tbb::task_arena arena(threads);
+        arena.execute(run);
+    } else {
+        run();
+    }
+}
+
+AovPlanes aovPlanes(const Image& image) {
+    const auto plane = [&](const char* name) -> const float* {
+        const auto c = image.findChannel(name);
+        return c ? image.channel(*c).data() : nullptr;
+    };
+    AovPlanes p;
+    p.mirror = plane(aov::kMirror);
+    p.bounces = plane(aov::kBounces);
+    p.objectId = plane(aov::kObjectId);
+    p.receiver = plane(aov::kReceiver);
+    p.shadow = plane(aov::kShadow);
+    p.shadowLayers = plane(aov::kShadowLayers);
+    p.z = plane(aov::kZ);
+    p.stencil = plane(aov::kStencil);
+    return p;
+}
+
+std::vector<VirtualImage> virtualImages(const Image& image) {
+    std::vector<VirtualImage> out;
+    for (const std::string& name : image.channelNames()) {
+        if (!name.starts_with("virtual") || !name.ends_with(".R")) continue;
+        const int id = std::stoi(name.substr(7, name.size() - 9));
+        VirtualImage v;
+        v.mirrorId = id;
+        v.planes.count = 3;
+        for (int c = 0; c < 3; ++c)
+            v.planes.lane[c] = image.channel(aov::virtualChannel(id, "RGB"[c])).data();
+        out.push_back(v);
+    }
+    std::sort(out.begin(), out.end(),
+              [](const VirtualImage& a, const VirtualImage& b) { return a.mirrorId < b.mirrorId; });
+    return out;
+}
+
+}  // namespace detail
+
+CompareResult compare(const Image& reference, const Image& test, const CompareConfig& config) {
+    checkConfig(config);
+    const std::string& refName = config.referenceName;
+    const std::string& testName = config.testName;
+    if (reference.width() <= 0 || reference.height() <= 0)
+        throw Error(refName, "the image is empty");
+    if (reference.width() != test.width() || reference.height() != test.height())
+        throw Error(testName, fmt::format("the image is {}×{} but {} is {}×{}: sizes must match",
+                                          test.width(), test.height(), refName, reference.width(),
+                                          reference.height()));
+    for (const ChannelTolerance& ch : config.channels)
+        for (const auto& [image, name] : {std::pair{&reference, &refName}, {&test, &testName}})
+            if (!image->hasChannel(ch.name))
+                throw Error(*name, fmt::format("the image has no channel '{}', which is asked "
+                                               "for (it has {})",
+                                               ch.name, fmt::join(image->channelNames(), ", ")));
+
+    CompareResult result;
+    result.width = reference.width();
+    result.height = reference.height();
+    result.space = config.space;
+    result.provenance = detail::checkProvenance(reference, test, config, result.notes);
+
+    detail::MetricsInput in;
+    in.width = reference.width();
+    in.height = reference.height();
+    in.reference = detail::colourPlanes(reference, config.compareAlpha);
+    in.test = detail::colourPlanes(test, config.compareAlpha);
+    in.encoder = detail::Encoder(config.space);
+    for (int c = 0; c < in.reference.count; ++c)
+        in.colourNames.emplace_back(Image::kColourChannels[c]);
+    for (const ChannelTolerance& ch : config.channels)
+        in.aovs.push_back({ch.name, reference.channel(ch.name).data(), test.channel(ch.name).data(),
+                           ch.tolerance, ch.name == aov::kZ});
+    in.failThreshold = config.failThreshold / 255.0;
+    in.warnThreshold = config.warnThreshold / 255.0;
+    in.threads = config.threads;
+    result.colourChannels = in.colourNames;
+
+    detail::MetricsPass pass = detail::measure(in);
+    result.metrics = pass.metrics;
+    result.channels = pass.channels;
+
+    const std::vector<std::string> missing = detail::missingDiagnosisAovs(reference);
+    std::vector<ArtifactClass> classMap;
+    if (missing.empty()) {
+        detail::DiagnosisInput d;
+        d.reference = &reference;
+        d.test = &test;
+        d.config = &config;
+        d.referenceColour = in.reference;
+        d.testColour = in.test;
+        d.aovs = in.aovs;
+        d.state = &pass.state;
+        d.error = &pass.error;
+        d.shadowAlpha = result.provenance.shadowAlpha;
+        result.diagnosis = detail::diagnose(d, classMap);
+    } else {
+        if (missing.size() < 5)
+            result.notes.push_back(fmt::format("{} has only some of the AOVs (no {}): no diagnosis",
+                                               refName, fmt::join(missing, ", ")));
+        if (config.keepClassMap) {
+            classMap.resize(pass.state.size());
+            for (std::size_t i = 0; i < classMap.size(); ++i)
+                classMap[i] = pass.state[i] == detail::kPasses      ? ArtifactClass::None
+                              : pass.state[i] == detail::kNonfinite ? ArtifactClass::Nonfinite
+                                                                    : ArtifactClass::Other;
+        }
+    }
+    std::vector<std::uint8_t>().swap(pass.state);
+    if (config.keepClassMap) result.classMap = std::move(classMap);
+    std::vector<ArtifactClass>().swap(classMap);
+
+    if (config.perceptual)
+        result.perceptual = detail::measurePerceptual(reference, test, config.threads);
+    if (double(result.metrics.pixelsOverFail) >
+        kHintFailPercent / 100.0 * double(result.metrics.pixels))
+        result.hints = detail::findHints(reference, test, config);
+
+    detail::fillPercentiles(result.metrics, pass.error);
+    decideVerdict(result, config);
+    return result;
+}
+
+}  // namespace stencilref::compare

@@ -1,0 +1,436 @@
+// The technique's diagnosis: every failing pixel gets exactly one class, decided in this order
+// (docs/compare.md): nonfinite, edge, mirror_leak, then inside a mirror reflection_mismatch
+// unless the same receiver shows a shadow class, then double_blend, shadow_overhang,
+// false_shadow, missing_shadow, and other. A decision whose input is missing is not guessed:
+// the pixel becomes `other`, counted as undiagnosed, and the class is reported as not
+// diagnosable.
+//
+// Rows are classified in parallel; each row's counts, boxes and histogram are combined in row
+// order, so the result does not depend on the thread count.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "compare/detail/pixels.h"
+#include "core/aov.h"
+
+namespace stencilref::compare::detail {
+
+namespace {
+
+/// Linear luminance below which the reference's shade is too dark to tell a shadow factor by
+/// (8-bit quantisation alone moves it by several percent there): k comes from the AOVs then.
+constexpr float kMinSignal = 0.01f;
+/// How far the estimated number of shadow layers may lie from a whole number.
+constexpr double kLayerTolerance = 0.25;
+/// A shadow scales every channel alike: each channel may stray this much (relative) from the
+/// luminance ratio, plus kChromaSlack (linear) for quantisation.
+constexpr float kChromaTolerance = 0.1f;
+constexpr float kChromaSlack = 0.004f;
+/// Neighbouring depths that differ by more than this fraction are a discontinuity.
+constexpr double kDepthJump = 0.05;
+/// The stencil AOV's receiver-id bits (bits 3..6, the stencil table of docs/architecture.md).
+constexpr unsigned kStencilReceiverBits = 0x78;
+/// k above this is counted in the histogram's last bin.
+constexpr int kMaxLayers = 64;
+
+constexpr std::size_t slot(ArtifactClass cls) { return std::size_t(cls) - 1; }
+constexpr std::uint16_t bit(ArtifactClass cls) { return std::uint16_t(1u << unsigned(cls)); }
+
+struct RowPartial {
+    std::array<std::size_t, kClassCount> counts{};
+    std::array<BoundingBox, kClassCount> boxes{};
+    std::size_t undiagnosed = 0;
+    std::vector<std::size_t> histogram;  ///< k → pixels, k in [0, kMaxLayers]
+    std::size_t fromLuminance = 0, fromShadowLayers = 0;
+    LayerReport layers;
+    bool layersBox = false;
+};
+
+void grow(BoundingBox& box, std::size_t count, int x, int y) {
+    if (count == 0) {
+        box = {x, y, x, y};
+        return;
+    }
+    box.x0 = std::min(box.x0, x);
+    box.y0 = std::min(box.y0, y);
+    box.x1 = std::max(box.x1, x);
+    box.y1 = std::max(box.y1, y);
+}
+
+/// What the shadow classes decided for one pixel.
+struct ShadowDecision {
+    ArtifactClass cls = ArtifactClass::None;  ///< None: no shadow class fits
+    bool decided = true;                      ///< false: an input was missing
+    std::uint16_t missing = 0;                ///< the classes that could not be decided
+    int k = 0;                                ///< double_blend: the blend count
+    bool fromLuminance = false;
+};
+
+class Classifier {
+public:
+    Classifier(const DiagnosisInput& in)
+        : m_in(in),
+          m_width(in.reference->width()),
+          m_height(in.reference->height()),
+          m_encoder(in.config->space),
+          m_fail(float(in.config->failThreshold / 255.0)),
+          m_radius(in.config->edgeRadius),
+          m_ref(aovPlanes(*in.reference)),
+          m_test(aovPlanes(*in.test)),
+          m_virtuals(virtualImages(*in.reference)) {
+        if (in.shadowAlpha && *in.shadowAlpha > 0.0 && *in.shadowAlpha < 1.0) {
+            m_alphaValid = true;
+            m_logKeep = std::log(1.0 - *in.shadowAlpha);
+        }
+    }
+
+    const AovPlanes& test() const { return m_test; }
+    bool alphaValid() const { return m_alphaValid; }
+    bool hasVirtuals() const { return !m_virtuals.empty(); }
+
+    /// The class of failing pixel (x, y); `undecided` receives the classes that could not be
+    /// decided on the way.
+    ArtifactClass classify(int x, int y, std::uint16_t& undecided, ShadowDecision& shadow) const {
+        const std::size_t i = index(x, y);
+        if ((*m_in.state)[i] == kNonfinite) return ArtifactClass::Nonfinite;
+        if (nearDiscontinuity(x, y) && matchesBothWays(x, y)) return ArtifactClass::Edge;
+
+        const bool inMirror = m_ref.mirror[i] != 0.0f;
+        if (!inMirror) {
+            if (m_test.bounces) {
+                if (m_test.bounces[i] > 0.0f) return ArtifactClass::MirrorLeak;
+            } else if (hasVirtuals()) {
+                if (showsVirtualImage(i)) return ArtifactClass::MirrorLeak;
+            } else {
+                undecided |= bit(ArtifactClass::MirrorLeak);
+            }
+        } else {
+            if (!m_test.objectId) {
+                undecided |= bit(ArtifactClass::ReflectionMismatch);
+                return ArtifactClass::Other;
+            }
+            const bool sameReceiver =
+                m_ref.receiver[i] != 0.0f && m_test.objectId[i] == m_ref.objectId[i];
+            if (!sameReceiver) return ArtifactClass::ReflectionMismatch;
+        }
+
+        shadow = decideShadow(i);
+        undecided |= shadow.missing;
+        if (shadow.cls != ArtifactClass::None) return shadow.cls;
+        if (!shadow.decided) return ArtifactClass::Other;
+        return inMirror ? ArtifactClass::ReflectionMismatch : ArtifactClass::Other;
+    }
+
+private:
+    std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(m_width) + x; }
+
+    simd::vfloat4 encodedRef(std::size_t i) const {
+        return m_encoder.encode(m_in.referenceColour.load(i));
+    }
+    simd::vfloat4 encodedTest(std::size_t i) const {
+        return m_encoder.encode(m_in.testColour.load(i));
+    }
+
+    /// Whether the reference changes between neighbouring pixels a and b: another object,
+    /// mirror, receiver or shadow state, a depth jump, or a colour step over the fail threshold
+    /// (texel seams, which no AOV marks).
+    bool discontinuity(std::size_t a, std::size_t b) const {
+        if (m_ref.objectId[a] != m_ref.objectId[b] || m_ref.mirror[a] != m_ref.mirror[b] ||
+            m_ref.receiver[a] != m_ref.receiver[b] || m_ref.shadow[a] != m_ref.shadow[b])
+            return true;
+        const float za = m_ref.z[a], zb = m_ref.z[b];
+        if (za != zb) {
+            if (std::isinf(za) || std::isinf(zb)) return true;
+            if (std::abs(double(za) - double(zb)) > kDepthJump * std::min(za, zb)) return true;
+        }
+        return colourDistance(encodedRef(a), encodedRef(b), m_in.referenceColour.count) > m_fail;
+    }
+
+    /// Whether a reference discontinuity lies within the edge radius of (x, y).
+    bool nearDiscontinuity(int x, int y) const {
+        const int x0 = std::max(0, x - m_radius), x1 = std::min(m_width - 1, x + m_radius);
+        const int y0 = std::max(0, y - m_radius), y1 = std::min(m_height - 1, y + m_radius);
+        for (int qy = y0; qy <= y1; ++qy)
+            for (int qx = x0; qx <= x1; ++qx) {
+                const std::size_t q = index(qx, qy);
+                if (qx + 1 < m_width && discontinuity(q, q + 1)) return true;
+                if (qy + 1 < m_height && discontinuity(q, q + std::size_t(m_width))) return true;
+                if (qx == x0 && qx > 0 && discontinuity(q, q - 1)) return true;
+                if (qy == y0 && qy > 0 && discontinuity(q, q - std::size_t(m_width))) return true;
+            }
+        return false;
+    }
+
+    /// Whether pixel a of one image agrees with pixel b of the other on every compared channel.
+    bool agree(const simd::vfloat4& colourA, const simd::vfloat4& colourB, std::size_t a,
+               std::size_t b, bool aIsRef) const {
+        if (!(colourDistance(colourA, colourB, m_in.referenceColour.count) <= m_fail)) return false;
+        for (const ComparedAov& aov : m_in.aovs) {
+            const float va = aIsRef ? aov.reference[a] : aov.test[a];
+            const float vb = aIsRef ? aov.test[b] : aov.reference[b];
+            if (!(aovDifference(va, vb) <= aov.tolerance)) return false;
+        }
+        return true;
+    }
+
+    /// The two-way search: the reference's value at (x, y) appears in the test within the
+    /// radius, and the test's value at (x, y) appears in the reference within the radius. A
+    /// shifted edge passes both; a missing one fails the first.
+    bool matchesBothWays(int x, int y) const {
+        const std::size_t p = index(x, y);
+        const simd::vfloat4 ref = encodedRef(p), tst = encodedTest(p);
+        const int x0 = std::max(0, x - m_radius), x1 = std::min(m_width - 1, x + m_radius);
+        const int y0 = std::max(0, y - m_radius), y1 = std::min(m_height - 1, y + m_radius);
+        bool refFound = false, testFound = false;
+        for (int qy = y0; qy <= y1 && !(refFound && testFound); ++qy)
+            for (int qx = x0; qx <= x1 && !(refFound && testFound); ++qx) {
+                const std::size_t q = index(qx, qy);
+                if (!refFound) refFound = agree(ref, encodedTest(q), p, q, true);
+                if (!testFound) testFound = agree(tst, encodedRef(q), p, q, false);
+            }
+        return refFound && testFound;
+    }
+
+    /// Whether the test at i shows one of the reference's virtual images: that image differs
+    /// from the reference there, and the test lies less than half as far from it.
+    bool showsVirtualImage(std::size_t i) const {
+        const simd::vfloat4 ref = encodedRef(i), tst = encodedTest(i);
+        const float toRef = colourDistance(tst, ref, 3);
+        for (const VirtualImage& v : m_virtuals) {
+            const simd::vfloat4 virt = m_encoder.encode(v.planes.load(i));
+            if (colourDistance(virt, ref, 3) > m_fail &&
+                colourDistance(tst, virt, 3) < 0.5f * toRef)
+                return true;
+        }
+        return false;
+    }
+
+    /// How many shadow layers the test has beyond the reference, from linear colour:
+    /// test ≈ reference · (1 − alpha)^k. nullopt where the signal is too weak or the change is
+    /// not a uniform darkening of every channel.
+    std::optional<double> extraLayers(std::size_t i) const {
+        if (!m_alphaValid) return std::nullopt;
+        const simd::vfloat4 ref = m_in.referenceColour.load(i);
+        const simd::vfloat4 tst = m_in.testColour.load(i);
+        const float lumRef = luminance(ref), lumTest = luminance(tst);
+        if (!(lumRef >= kMinSignal) || !(lumTest > 0.0f)) return std::nullopt;
+        const float ratio = lumTest / lumRef;
+        for (int c = 0; c < 3; ++c)
+            if (std::abs(tst[c] - ratio * ref[c]) >
+                kChromaTolerance * ratio * ref[c] + kChromaSlack)
+                return std::nullopt;
+        return std::log(double(ratio)) / m_logKeep;
+    }
+
+    static bool wholeAtLeast(double k, int least) {
+        const double whole = std::round(k);
+        return whole >= least && std::abs(k - whole) <= kLayerTolerance;
+    }
+
+    ShadowDecision decideShadow(std::size_t i) const {
+        ShadowDecision d;
+        const bool receiver = m_ref.receiver[i] != 0.0f;
+        const bool inShadow = receiver && m_ref.shadow[i] != 0.0f;
+        const simd::vfloat4 ref = m_in.referenceColour.load(i);
+        const simd::vfloat4 tst = m_in.testColour.load(i);
+        const bool darker = luminance(tst) < luminance(ref);
+        const bool signal = m_alphaValid && luminance(ref) >= kMinSignal;
+        const std::optional<double> k = extraLayers(i);
+
+        if (inShadow) {
+            if (signal) {
+                if (k && wholeAtLeast(*k, 1)) {
+                    d.cls = ArtifactClass::DoubleBlend;
+                    d.k = int(std::round(*k)) + 1;
+                    d.fromLuminance = true;
+                } else if (k && *k <= -0.5) {
+                    d.cls = ArtifactClass::MissingShadow;
+                }
+                return d;
+            }
+            if (m_test.shadowLayers && darker && m_test.shadowLayers[i] >= 1.5f) {
+                d.cls = ArtifactClass::DoubleBlend;
+                d.k = int(std::lround(m_test.shadowLayers[i]));
+                return d;
+            }
+            if (m_test.shadow) {
+                if (m_test.shadow[i] == 0.0f) d.cls = ArtifactClass::MissingShadow;
+                if (d.cls == ArtifactClass::None && darker && !m_test.shadowLayers)
+                    d.decided = false, d.missing = bit(ArtifactClass::DoubleBlend);
+                return d;
+            }
+            d.decided = false;
+            d.missing = bit(ArtifactClass::DoubleBlend) | bit(ArtifactClass::MissingShadow);
+            return d;
+        }
+        const ArtifactClass darkening =
+            receiver ? ArtifactClass::FalseShadow : ArtifactClass::ShadowOverhang;
+        if (signal) {
+            if (k && wholeAtLeast(*k, 1)) d.cls = darkening;
+            return d;
+        }
+        if (m_test.shadow) {
+            if (m_test.shadow[i] != 0.0f && darker) d.cls = darkening;
+            return d;
+        }
+        d.decided = false;
+        d.missing = bit(darkening);
+        return d;
+    }
+
+    const DiagnosisInput& m_in;
+    int m_width, m_height;
+    Encoder m_encoder;
+    float m_fail;
+    int m_radius;
+    AovPlanes m_ref, m_test;
+    std::vector<VirtualImage> m_virtuals;
+    bool m_alphaValid = false;
+    double m_logKeep = 0.0;  ///< ln(1 − alpha) < 0
+};
+
+}  // namespace
+
+std::vector<std::string> missingDiagnosisAovs(const Image& image) {
+    std::vector<std::string> missing;
+    for (const char* name : {aov::kMirror, aov::kObjectId, aov::kReceiver, aov::kShadow, aov::kZ})
+        if (!image.hasChannel(name)) missing.emplace_back(name);
+    return missing;
+}
+
+Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMap) {
+    const int width = in.reference->width(), height = in.reference->height();
+    const std::size_t pixels = std::size_t(width) * std::size_t(height);
+    const Classifier classifier(in);
+    const AovPlanes ref = aovPlanes(*in.reference);
+    const AovPlanes& test = classifier.test();
+    const bool layerReport = test.stencil && ref.shadowLayers && test.shadowLayers;
+
+    classMap.assign(pixels, ArtifactClass::None);
+    std::vector<RowPartial> rows(static_cast<std::size_t>(height));
+    forEachRow(height, in.config->threads, [&](int y) {
+        RowPartial& row = rows[std::size_t(y)];
+        row.histogram.assign(kMaxLayers + 1, 0);
+        for (int x = 0; x < width; ++x) {
+            const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
+            if (layerReport && (unsigned(test.stencil[i]) & kStencilReceiverBits) != 0) {
+                LayerReport& l = row.layers;
+                ++l.receiverPixels;
+                const bool refMany = ref.shadowLayers[i] >= 2.0f;
+                const bool testMany = test.shadowLayers[i] >= 2.0f;
+                l.referenceMultiple += refMany;
+                l.testMultiple += testMany;
+                if (refMany != testMany) {
+                    if (!row.layersBox) row.layers.disagreeBox = BoundingBox{x, y, x, y};
+                    BoundingBox& b = *row.layers.disagreeBox;
+                    b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y1 = y;
+                    row.layersBox = true;
+                    ++l.disagree;
+                }
+            }
+            if ((*in.state)[i] == kPasses) continue;
+            std::uint16_t undecided = 0;
+            ShadowDecision shadow;
+            const ArtifactClass cls = classifier.classify(x, y, undecided, shadow);
+            classMap[i] = cls;
+            const std::size_t s = slot(cls);
+            grow(row.boxes[s], row.counts[s], x, y);
+            ++row.counts[s];
+            if (cls == ArtifactClass::Other && undecided) ++row.undiagnosed;
+            if (cls == ArtifactClass::DoubleBlend) {
+                ++row.histogram[std::size_t(std::clamp(shadow.k, 0, kMaxLayers))];
+                ++(shadow.fromLuminance ? row.fromLuminance : row.fromShadowLayers);
+            }
+        }
+    });
+
+    Diagnosis d;
+    d.ran = true;
+    std::vector<std::size_t> histogram(kMaxLayers + 1, 0);
+    LayerReport layers;
+    for (int c = 0; c < kClassCount; ++c) d.classes[std::size_t(c)].cls = ArtifactClass(c + 1);
+    for (const RowPartial& row : rows) {
+        for (std::size_t s = 0; s < std::size_t(kClassCount); ++s) {
+            if (row.counts[s] == 0) continue;
+            ClassResult& c = d.classes[s];
+            if (!c.box)
+                c.box = row.boxes[s];
+            else
+                c.box = BoundingBox{std::min(c.box->x0, row.boxes[s].x0), c.box->y0,
+                                    std::max(c.box->x1, row.boxes[s].x1), row.boxes[s].y1};
+            c.pixels += row.counts[s];
+        }
+        d.undiagnosedPixels += row.undiagnosed;
+        for (std::size_t k = 0; k < histogram.size(); ++k) histogram[k] += row.histogram[k];
+        d.doubleBlend.fromLuminance += row.fromLuminance;
+        d.doubleBlend.fromShadowLayers += row.fromShadowLayers;
+        layers.receiverPixels += row.layers.receiverPixels;
+        layers.referenceMultiple += row.layers.referenceMultiple;
+        layers.testMultiple += row.layers.testMultiple;
+        layers.disagree += row.layers.disagree;
+        if (row.layers.disagreeBox) {
+            const BoundingBox& b = *row.layers.disagreeBox;
+            if (!layers.disagreeBox)
+                layers.disagreeBox = b;
+            else
+                layers.disagreeBox =
+                    BoundingBox{std::min(layers.disagreeBox->x0, b.x0), layers.disagreeBox->y0,
+                                std::max(layers.disagreeBox->x1, b.x1), b.y1};
+        }
+    }
+    for (std::size_t k = 0; k < histogram.size(); ++k)
+        if (histogram[k]) d.doubleBlend.histogram[int(k)] = histogram[k];
+    if (layerReport) d.layers = layers;
+
+    DoubleBlendReport& db = d.doubleBlend;
+    db.alpha = in.shadowAlpha;
+    db.kEstimated = classifier.alphaValid();
+    if (!in.shadowAlpha)
+        db.note = "no shadow alpha in the metadata: k is not estimated from luminance";
+    else if (!db.kEstimated)
+        db.note = fmt::format("shadow alpha {} is not in (0, 1): k is not estimated from luminance",
+                              *in.shadowAlpha);
+
+    // The classes whose inputs are missing, wholly or for dark pixels.
+    const auto add = [&](ArtifactClass cls, std::string reason) {
+        d.notDiagnosable.push_back({cls, std::move(reason)});
+    };
+    if (!test.bounces && !classifier.hasVirtuals())
+        add(ArtifactClass::MirrorLeak,
+            fmt::format("the test has no {} channel and the reference no virtual<id> images",
+                        aov::kBounces));
+    if (!test.objectId)
+        add(ArtifactClass::ReflectionMismatch,
+            fmt::format("the test has no {} channel, so a mirror pixel cannot be told to show "
+                        "the reference's receiver",
+                        aov::kObjectId));
+    const std::string dark = fmt::format(
+        "where the reference is darker than linear luminance {}, the test has no {} channel",
+        kMinSignal, aov::kShadow);
+    const std::string noAlpha = fmt::format(
+        "no shadow alpha in (0, 1) to measure the darkening by, and the test has no {} channel",
+        aov::kShadow);
+    if (!test.shadowLayers && (!classifier.alphaValid() || !test.shadow))
+        add(ArtifactClass::DoubleBlend,
+            classifier.alphaValid()
+                ? fmt::format("where the reference is darker than linear luminance {}, the test "
+                              "has no {} channel",
+                              kMinSignal, aov::kShadowLayers)
+                : fmt::format("no shadow alpha in (0, 1) to estimate k with, and the test has no "
+                              "{} channel",
+                              aov::kShadowLayers));
+    if (!test.shadow)
+        for (const ArtifactClass cls : {ArtifactClass::ShadowOverhang, ArtifactClass::FalseShadow,
+                                        ArtifactClass::MissingShadow})
+            add(cls, classifier.alphaValid() ? dark : noAlpha);
+    return d;
+}
+
+}  // namespace stencilref::compare::detail
