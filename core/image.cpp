@@ -123,6 +123,11 @@ constexpr std::string_view kMetadataPrefix = "stencilref:";
 /// Rows converted per call to OpenImageIO, so the interleaved copy of a 16384² image with many
 /// AOVs never costs as much memory as the image itself.
 constexpr std::size_t kStripBytes = std::size_t(64) << 20;
+/// Reading uses smaller strips: OpenEXR decodes straight into a strip that stays in cache, and
+/// the reader's peak memory stays near the image's own. A 3840×2160 RGBA float EXR read in 64 MiB
+/// strips took 4.9 s and peaked at 389 MB; in 4 MiB strips 3.4 s and 268 MB (the image is 126 MB;
+/// shared 2-core machine).
+constexpr std::size_t kReadStripBytes = std::size_t(4) << 20;
 
 enum class Format { Exr, Png };
 
@@ -145,10 +150,11 @@ Format formatFor(const std::filesystem::path& path) {
                 fmt::format("unsupported image format '{}' (supported: .exr, .png)", ext));
 }
 
-std::size_t rowsPerStrip(const Image& image, std::size_t bytesPerPixel) {
+std::size_t rowsPerStrip(const Image& image, std::size_t bytesPerPixel,
+                         std::size_t stripBytes = kStripBytes) {
     const std::size_t rowBytes =
         std::max<std::size_t>(1, std::size_t(image.width()) * bytesPerPixel);
-    return std::clamp<std::size_t>(kStripBytes / rowBytes, 1, std::size_t(image.height()));
+    return std::clamp<std::size_t>(stripBytes / rowBytes, 1, std::size_t(image.height()));
 }
 
 /// OpenImageIO's text for the last failure of `io` (or the global one), never empty.
@@ -293,7 +299,7 @@ Image readImage(const std::filesystem::path& path, int maxSide, const char* what
         !spec.format.is_floating_point() && in->format_name() != std::string("openexr");
 
     const std::size_t width = std::size_t(spec.width);
-    const std::size_t strip = rowsPerStrip(image, fileChannels * sizeof(float));
+    const std::size_t strip = rowsPerStrip(image, fileChannels * sizeof(float), kReadStripBytes);
     std::vector<float> interleaved(strip * width * fileChannels);
     for (std::size_t y0 = 0; y0 < std::size_t(spec.height); y0 += strip) {
         const std::size_t y1 = std::min(y0 + strip, std::size_t(spec.height));
