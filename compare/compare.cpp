@@ -258,13 +258,14 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
     in.failThreshold = config.failThreshold / 255.0;
     in.warnThreshold = config.warnThreshold / 255.0;
     in.threads = config.threads;
+    const std::vector<std::string> missing = detail::missingDiagnosisAovs(reference);
+    in.keepState = missing.empty() || config.keepClassMap;
     result.colourChannels = in.colourNames;
 
     detail::MetricsPass pass = detail::measure(in);
     result.metrics = pass.metrics;
     result.channels = pass.channels;
 
-    const std::vector<std::string> missing = detail::missingDiagnosisAovs(reference);
     std::vector<ArtifactClass> classMap;
     if (missing.empty()) {
         detail::DiagnosisInput d;
@@ -274,8 +275,7 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
         d.referenceColour = in.reference;
         d.testColour = in.test;
         d.aovs = in.aovs;
-        d.state = &pass.state;
-        d.error = &pass.error;
+        d.state = pass.state.get();
         d.shadowAlpha = result.provenance.shadowAlpha;
         result.diagnosis = detail::diagnose(d, classMap);
     } else {
@@ -283,14 +283,14 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
             result.notes.push_back(fmt::format("{} has only some of the AOVs (no {}): no diagnosis",
                                                refName, fmt::join(missing, ", ")));
         if (config.keepClassMap) {
-            classMap.resize(pass.state.size());
+            classMap.resize(reference.pixelCount());
             for (std::size_t i = 0; i < classMap.size(); ++i)
-                classMap[i] = pass.state[i] == detail::kPasses      ? ArtifactClass::None
-                              : pass.state[i] == detail::kNonfinite ? ArtifactClass::Nonfinite
-                                                                    : ArtifactClass::Other;
+                classMap[i] = pass.state[i] & detail::kNonfinite ? ArtifactClass::Nonfinite
+                              : pass.state[i] & detail::kFails   ? ArtifactClass::Other
+                                                                 : ArtifactClass::None;
         }
     }
-    std::vector<std::uint8_t>().swap(pass.state);
+    pass.state.reset();
     if (config.keepClassMap) result.classMap = std::move(classMap);
     std::vector<ArtifactClass>().swap(classMap);
 
@@ -300,7 +300,7 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
         kHintFailPercent / 100.0 * double(result.metrics.pixels))
         result.hints = detail::findHints(reference, test, config);
 
-    detail::fillPercentiles(result.metrics, pass.error);
+    detail::fillPercentiles(result.metrics, pass, config.threads);
     decideVerdict(result, config);
     return result;
 }

@@ -99,7 +99,7 @@ public:
     /// decided on the way.
     ArtifactClass classify(int x, int y, std::uint16_t& undecided, ShadowDecision& shadow) const {
         const std::size_t i = index(x, y);
-        if ((*m_in.state)[i] == kNonfinite) return ArtifactClass::Nonfinite;
+        if (m_in.state[i] & kNonfinite) return ArtifactClass::Nonfinite;
         if (nearDiscontinuity(x, y) && matchesBothWays(x, y)) return ArtifactClass::Edge;
 
         const bool inMirror = m_ref.mirror[i] != 0.0f;
@@ -335,7 +335,7 @@ Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMa
                     ++l.disagree;
                 }
             }
-            if ((*in.state)[i] == kPasses) continue;
+            if (!(in.state[i] & kFailing)) continue;
             std::uint16_t undecided = 0;
             ShadowDecision shadow;
             const ArtifactClass cls = classifier.classify(x, y, undecided, shadow);

@@ -4,7 +4,9 @@
 // sums, so that no metric comes out NaN because of them.
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -36,9 +38,133 @@ struct AovPartial {
 struct RowPartial {
     double sumAbs = 0.0, sumSq = 0.0;
     std::size_t finite = 0, overWarn = 0, overFail = 0, nonfinite = 0;
+    std::size_t zeros = 0;  ///< finite pixels whose colour error is 0
     MaxCandidate max;
     std::vector<std::size_t> nonfiniteRef, nonfiniteTest;  ///< colour lanes, then the AOVs
     std::vector<AovPartial> aovs;
+};
+
+/// The colour part of the pass over one row: four pixels at a time with the channels as planes,
+/// one pixel at a time (channels as lanes) where a group holds a nonfinite value or the row ends.
+/// Both paths apply the same transfer function lane by lane, so a pixel's error does not depend
+/// on which one measured it.
+class RowColour {
+public:
+    RowColour(const MetricsInput& in, RowPartial& row, float* error, std::uint8_t* state)
+        : m_in(in),
+          m_row(row),
+          m_error(error),
+          m_state(state),
+          m_fail(float(in.failThreshold)),
+          m_warn(float(in.warnThreshold)) {}
+
+    void run(std::size_t begin, std::size_t end) {
+        std::size_t i = begin;
+        while (i < end) {
+            if (i + 4 <= end && group(i, begin)) {
+                i += 4;
+                if (++m_groups == kFlushGroups) flush();
+                continue;
+            }
+            pixel(i, begin);
+            ++i;
+        }
+        flush();
+    }
+
+private:
+    /// Float partial sums are moved into the row's doubles this often, so that they never sum
+    /// more than a few hundred values.
+    static constexpr int kFlushGroups = 64;
+
+    void flush() {
+        for (int l = 0; l < 4; ++l) {
+            m_row.sumAbs += double(m_abs[l]);
+            m_row.sumSq += double(m_sq[l]);
+        }
+        m_abs = m_sq = simd::vfloat4::Zero();
+        m_groups = 0;
+    }
+
+    simd::vfloat4 encodePlane(const simd::vfloat4& v, int c) const {
+        return m_in.encoder.srgb() && c < 3 ? OIIO::linear_to_sRGB(v) : v;
+    }
+
+    bool group(std::size_t i, std::size_t begin) {
+        const int lanes = m_in.reference.count;
+        simd::vfloat4 r[4], t[4];
+        for (int c = 0; c < lanes; ++c) {
+            r[c].load(m_in.reference.lane[c] + i);
+            t[c].load(m_in.test.lane[c] + i);
+            if (!simd::all(finiteLanes(r[c]) & finiteLanes(t[c]))) return false;
+        }
+        simd::vfloat4 d[4], e = simd::vfloat4::Zero();
+        for (int c = 0; c < lanes; ++c) {
+            // Equal stored values are equal in any space: skip the transfer function.
+            d[c] = simd::all(r[c] == t[c]) ? simd::vfloat4::Zero()
+                                           : simd::abs(encodePlane(r[c], c) - encodePlane(t[c], c));
+            e = simd::max(e, d[c]);
+            m_abs += d[c];
+            m_sq += d[c] * d[c];
+        }
+        e.store(m_error + (i - begin));
+        for (int l = 0; l < 4; ++l) {
+            m_state[i - begin + std::size_t(l)] =
+                std::uint8_t((e[l] > m_fail ? kFails : 0) | (e[l] > m_warn ? kWarns : 0));
+            if (double(e[l]) > m_row.max.value) {
+                int lane = 0;
+                for (int c = 1; c < lanes; ++c)
+                    if (d[c][l] > d[lane][l]) lane = c;
+                m_row.max = {double(e[l]), i + std::size_t(l), lane, encodePlane(r[lane], lane)[l],
+                             encodePlane(t[lane], lane)[l]};
+            }
+        }
+        m_row.finite += 4;
+        return true;
+    }
+
+    void pixel(std::size_t i, std::size_t begin) {
+        const int lanes = m_in.reference.count;
+        const simd::vfloat4 r = m_in.reference.load(i);
+        const simd::vfloat4 t = m_in.test.load(i);
+        const simd::vbool4 finiteR = finiteLanes(r), finiteT = finiteLanes(t);
+        bool finite = true;
+        for (int c = 0; c < lanes; ++c) {
+            if (!finiteR[c]) ++m_row.nonfiniteRef[std::size_t(c)], finite = false;
+            if (!finiteT[c]) ++m_row.nonfiniteTest[std::size_t(c)], finite = false;
+        }
+        if (!finite) {
+            m_error[i - begin] = std::numeric_limits<float>::quiet_NaN();
+            m_state[i - begin] = kNonfinite;
+            return;
+        }
+        const simd::vfloat4 d = simd::all(r == t)
+                                    ? simd::vfloat4::Zero()
+                                    : simd::abs(m_in.encoder.encode(r) - m_in.encoder.encode(t));
+        const float e = maxLane(d, lanes);
+        m_error[i - begin] = e;
+        for (int c = 0; c < lanes; ++c) {
+            m_row.sumAbs += double(d[c]);
+            m_row.sumSq += double(d[c]) * double(d[c]);
+        }
+        ++m_row.finite;
+        if (double(e) > m_row.max.value) {
+            int lane = 0;
+            for (int c = 1; c < lanes; ++c)
+                if (d[c] > d[lane]) lane = c;
+            m_row.max = {double(e), i, lane, m_in.encoder.encode(r)[lane],
+                         m_in.encoder.encode(t)[lane]};
+        }
+        m_state[i - begin] = std::uint8_t((e > m_fail ? kFails : 0) | (e > m_warn ? kWarns : 0));
+    }
+
+    const MetricsInput& m_in;
+    RowPartial& m_row;
+    float* m_error;         ///< the row's first error
+    std::uint8_t* m_state;  ///< the row's first state
+    float m_fail, m_warn;
+    simd::vfloat4 m_abs = simd::vfloat4::Zero(), m_sq = simd::vfloat4::Zero();
+    int m_groups = 0;
 };
 
 }  // namespace
@@ -48,13 +174,12 @@ MetricsPass measure(const MetricsInput& in) {
     const std::size_t pixels = width * std::size_t(in.height);
     const int lanes = in.reference.count;
     const std::size_t slots = std::size_t(lanes) + in.aovs.size();
-    const float failT = float(in.failThreshold);
-    const float warnT = float(in.warnThreshold);
 
     MetricsPass out;
-    out.error.assign(pixels, 0.0f);
-    out.state.assign(pixels, kPasses);
+    // Left uninitialised: the pass writes every element, each row on the thread that measures it.
+    if (in.keepState) out.state.reset(new std::uint8_t[pixels]);
     std::vector<RowPartial> rows(std::size_t(in.height));
+    out.nonzeroErrors.resize(std::size_t(in.height));
 
     forEachRow(in.height, in.threads, [&](int y) {
         RowPartial& row = rows[std::size_t(y)];
@@ -62,45 +187,26 @@ MetricsPass measure(const MetricsInput& in) {
         row.nonfiniteTest.assign(slots, 0);
         row.aovs.resize(in.aovs.size());
         const std::size_t begin = std::size_t(y) * width;
+        std::vector<std::uint8_t> local;
+        std::uint8_t* states = out.state.get() + (in.keepState ? begin : 0);
+        if (!in.keepState) {
+            local.resize(width);
+            states = local.data();
+        }
+        std::vector<float> errors(width);
+        RowColour(in, row, errors.data(), states).run(begin, begin + width);
+        // Only the nonzero errors are kept for the percentiles: where the images agree (most
+        // pixels, usually) they cost no memory.
+        std::size_t nonzero = 0;
+        for (const float e : errors) nonzero += e != 0.0f && !std::isnan(e);
+        std::vector<float>& kept = out.nonzeroErrors[std::size_t(y)];
+        kept.reserve(nonzero);
+        for (const float e : errors)
+            if (e != 0.0f && !std::isnan(e)) kept.push_back(e);
+        row.zeros = row.finite - nonzero;
+
         for (std::size_t i = begin; i < begin + width; ++i) {
-            const simd::vfloat4 r = in.reference.load(i);
-            const simd::vfloat4 t = in.test.load(i);
-            const simd::vbool4 finiteR = finiteLanes(r), finiteT = finiteLanes(t);
-            bool colourFinite = true;
-            for (int c = 0; c < lanes; ++c) {
-                if (!finiteR[c]) ++row.nonfiniteRef[std::size_t(c)], colourFinite = false;
-                if (!finiteT[c]) ++row.nonfiniteTest[std::size_t(c)], colourFinite = false;
-            }
-            std::uint8_t state = kPasses;
-            bool warns = false;
-            if (colourFinite) {
-                // Equal stored values are equal in any space: skip the transfer function.
-                const simd::vfloat4 d =
-                    simd::all(r == t) ? simd::vfloat4::Zero()
-                                      : simd::abs(in.encoder.encode(r) - in.encoder.encode(t));
-                const float e = maxLane(d, lanes);
-                out.error[i] = e;
-                double sumAbs = 0.0, sumSq = 0.0;
-                for (int c = 0; c < lanes; ++c) {
-                    sumAbs += double(d[c]);
-                    sumSq += double(d[c]) * double(d[c]);
-                }
-                row.sumAbs += sumAbs;
-                row.sumSq += sumSq;
-                ++row.finite;
-                if (double(e) > row.max.value) {
-                    int lane = 0;
-                    for (int c = 1; c < lanes; ++c)
-                        if (d[c] > d[lane]) lane = c;
-                    const simd::vfloat4 er = in.encoder.encode(r), et = in.encoder.encode(t);
-                    row.max = {double(e), i, lane, er[lane], et[lane]};
-                }
-                warns = e > warnT;
-                if (e > failT) state = kFails;
-            } else {
-                out.error[i] = std::numeric_limits<float>::quiet_NaN();
-                state = kNonfinite;
-            }
+            std::uint8_t& state = states[i - begin];
             for (std::size_t k = 0; k < in.aovs.size(); ++k) {
                 const ComparedAov& aov = in.aovs[k];
                 const float a = aov.reference[i], b = aov.test[i];
@@ -108,7 +214,7 @@ MetricsPass measure(const MetricsInput& in) {
                 if (badA) ++row.nonfiniteRef[std::size_t(lanes) + k];
                 if (badB) ++row.nonfiniteTest[std::size_t(lanes) + k];
                 if (badA || badB) {
-                    state = kNonfinite;
+                    state |= kNonfinite;
                     continue;
                 }
                 const double diff = aovDifference(a, b);
@@ -120,13 +226,12 @@ MetricsPass measure(const MetricsInput& in) {
                 p.max.offer({diff, i, 0, a, b});
                 if (diff > aov.tolerance) {
                     ++p.over;
-                    if (state == kPasses) state = kFails;
+                    state |= kFails;
                 }
             }
-            out.state[i] = state;
-            if (state == kNonfinite) ++row.nonfinite;
-            if (state != kPasses) ++row.overFail;
-            if (state != kPasses || warns) ++row.overWarn;
+            if (state & kNonfinite) ++row.nonfinite;
+            if (state & kFailing) ++row.overFail;
+            if (state & (kFailing | kWarns)) ++row.overWarn;
         }
     });
 
@@ -144,6 +249,7 @@ MetricsPass measure(const MetricsInput& in) {
         m.pixelsOverWarn += row.overWarn;
         m.pixelsOverFail += row.overFail;
         m.nonfinitePixels += row.nonfinite;
+        out.zeroErrors += row.zeros;
         max.offer(row.max);
         for (std::size_t s = 0; s < slots; ++s) {
             nfRef[s] += row.nonfiniteRef[s];
@@ -195,27 +301,51 @@ MetricsPass measure(const MetricsInput& in) {
     return out;
 }
 
-void fillPercentiles(Metrics& metrics, std::vector<float>& error) {
-    // Nearest rank over the finite pixels: the value with ceil(p/100 · n) pixels at or below it.
-    // nth_element's answer does not depend on how it partitions, so this is deterministic.
-    const auto finiteEnd =
-        std::partition(error.begin(), error.end(), [](float e) { return !std::isnan(e); });
-    const std::size_t n = std::size_t(finiteEnd - error.begin());
-    if (n == 0) {
-        metrics.p50 = metrics.p95 = metrics.p99 = std::numeric_limits<double>::quiet_NaN();
-        return;
-    }
-    auto first = error.begin();
+void fillPercentiles(Metrics& metrics, const MetricsPass& pass, int threads) {
+    // Nearest rank over the finite pixels: the smallest value with at least ceil(p/100 · n)
+    // pixels at or below it. Errors are non-negative floats, whose bit patterns sort as their
+    // values do, so two counting passes find the exact value: the high 16 bits first (counted per
+    // chunk of rows in parallel; sums of counts do not depend on the order), then the low 16
+    // bits among the values that share the high ones. Zero errors are only counted.
+    constexpr std::size_t kHigh = (0x7f800000u >> 16) + 1;  // up to +inf
+    const auto bitsOf = [](float e) { return std::bit_cast<std::uint32_t>(e); };
+    const std::vector<std::vector<float>>& rows = pass.nonzeroErrors;
+    const int chunks = int(std::min<std::size_t>(64, std::max<std::size_t>(1, rows.size())));
+    const std::size_t perChunk = (rows.size() + std::size_t(chunks) - 1) / std::size_t(chunks);
+    std::vector<std::vector<std::uint64_t>> partial(static_cast<std::size_t>(chunks));
+    forEachRow(chunks, threads, [&](int k) {
+        std::vector<std::uint64_t>& h = partial[std::size_t(k)];
+        h.assign(kHigh, 0);
+        const std::size_t end = std::min(rows.size(), std::size_t(k + 1) * perChunk);
+        for (std::size_t r = std::size_t(k) * perChunk; r < end; ++r)
+            for (const float e : rows[r]) ++h[bitsOf(e) >> 16];
+    });
+    std::vector<std::uint64_t> high(kHigh, 0);
+    high[0] = pass.zeroErrors;
+    for (const auto& h : partial)
+        for (std::size_t b = 0; b < h.size(); ++b) high[b] += h[b];
+    std::uint64_t n = 0;
+    for (const std::uint64_t count : high) n += count;
     double* targets[3] = {&metrics.p50, &metrics.p95, &metrics.p99};
     const double percents[3] = {50.0, 95.0, 99.0};
-    for (int k = 0; k < 3; ++k) {
-        const std::size_t rank =
-            std::max<std::size_t>(1, std::size_t(std::ceil(percents[k] / 100.0 * double(n))));
-        const auto nth = error.begin() + std::ptrdiff_t(rank - 1);
-        // Each rank is at or above the previous one, so only the part above it is searched.
-        std::nth_element(first, nth, finiteEnd);
-        *targets[k] = double(*nth);
-        first = nth;
+    if (n == 0) {
+        for (double* t : targets) *t = std::numeric_limits<double>::quiet_NaN();
+        return;
+    }
+    for (int t = 0; t < 3; ++t) {
+        const std::uint64_t rank =
+            std::max<std::uint64_t>(1, std::uint64_t(std::ceil(percents[t] / 100.0 * double(n))));
+        std::uint64_t below = 0;
+        std::uint32_t bucket = 0;
+        while (below + high[bucket] < rank) below += high[bucket++];
+        std::vector<std::uint64_t> low(1u << 16, 0);
+        if (bucket == 0) low[0] = pass.zeroErrors;
+        for (const std::vector<float>& row : rows)
+            for (const float e : row)
+                if ((bitsOf(e) >> 16) == bucket) ++low[bitsOf(e) & 0xffffu];
+        std::uint32_t l = 0;
+        while (below + low[l] < rank) below += low[l++];
+        *targets[t] = double(std::bit_cast<float>((bucket << 16) | l));
     }
 }
 

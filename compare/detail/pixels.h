@@ -105,6 +105,8 @@ enum PixelState : std::uint8_t {
     kPasses = 0,
     kFails = 1,      ///< over the fail threshold or an AOV tolerance
     kNonfinite = 2,  ///< a compared value is NaN or Inf (and so fails)
+    kWarns = 4,      ///< a colour channel over the warn threshold
+    kFailing = kFails | kNonfinite,
 };
 
 /// Runs `body(y)` for every row y in [0, height) on up to `threads` workers (0 = all cores).
@@ -147,8 +149,7 @@ struct DiagnosisInput {
     const CompareConfig* config = nullptr;
     ColourPlanes referenceColour, testColour;
     std::vector<ComparedAov> aovs;
-    const std::vector<std::uint8_t>* state = nullptr;  ///< PixelState per pixel
-    const std::vector<float>* error = nullptr;         ///< colour error per pixel
+    const std::uint8_t* state = nullptr;  ///< PixelState bits per pixel
     std::optional<double> shadowAlpha;
 };
 
