@@ -5,10 +5,11 @@ add_executable(stencilref
     raster.cpp
     bench_raster.cpp
     trace.cpp
+    compare.cpp
     bench_trace.cpp
     progress.cpp
     util.cpp
 )
 target_link_libraries(stencilref PRIVATE
-    stencilref::scenes stencilref::core stencilref::raster stencilref::raytrace CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+    stencilref::scenes stencilref::core stencilref::raster stencilref::raytrace stencilref::compare CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
     stencilref::warnings)

@@ -21,6 +21,8 @@ struct Command {
 Command addInfoCommand(CLI::App& app);
 Command addTraceCommand(CLI::App& app);
 Command addRasterCommand(CLI::App& app);
+/// `compare REF TEST`: the comparison and its diagnosis (cli/compare.cpp).
+Command addCompareCommand(CLI::App& app);
 /// `bench trace` and `bench raster`, registered on the `bench` subcommand.
 Command addBenchTraceCommand(CLI::App& bench);
 Command addBenchRasterCommand(CLI::App& bench);

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
     commands.push_back(cli::addInfoCommand(app));
     commands.push_back(cli::addRasterCommand(app));
     commands.push_back(cli::addTraceCommand(app));
+    commands.push_back(cli::addCompareCommand(app));
     CLI::App* bench =
         app.add_subcommand("bench", "Benchmarks that print figures measured in one process");
     bench->require_subcommand(1);
