@@ -45,19 +45,20 @@ public:
     simd::vfloat4 ref(int x, int y) const { return m_ref.load(index(x, y)); }
     simd::vfloat4 test(int x, int y) const { return m_test.load(index(x, y)); }
 
-    /// The share of samples that fail when the reference reads `ref` and the test `test`.
+    /// The share of samples that fail when the reference reads `ref` and the test `test`,
+    /// among those both can show (a magnified test lacks the reference's borders); 1 when
+    /// fewer than half can.
     double failShare(const Lookup& ref, const Lookup& test) const {
-        std::size_t failing = 0;
+        std::size_t failing = 0, shown = 0;
         for (const auto& [x, y] : m_samples) {
             const auto r = ref(x, y), t = test(x, y);
-            if (!r || !t) {
-                ++failing;
-                continue;
-            }
+            if (!r || !t) continue;
+            ++shown;
             const float d = colourDistance(m_encoder.encode(*r), m_encoder.encode(*t), 3);
             failing += !(d <= m_fail);
         }
-        return m_samples.empty() ? 0.0 : double(failing) / double(m_samples.size());
+        if (2 * shown < m_samples.size() || shown == 0) return 1.0;
+        return double(failing) / double(shown);
     }
 
 private:
@@ -85,11 +86,18 @@ Candidate bestScale(const Sampler& s, const Lookup& ref, bool horizontal) {
     const auto scaled = [&](double factor) -> Lookup {
         return [&s, cx, cy, factor, horizontal](int x, int y) -> std::optional<simd::vfloat4> {
             // The test shows the reference's point (x, y) at centre + (p − centre) · factor.
-            const double tx = cx + (x + 0.5 - cx) * factor;
-            const double ty = horizontal ? y + 0.5 : cy + (y + 0.5 - cy) * factor;
-            const int ix = int(std::floor(tx)), iy = int(std::floor(ty));
-            if (ix < 0 || iy < 0 || ix >= s.width() || iy >= s.height()) return std::nullopt;
-            return s.test(ix, iy);
+            // Bilinear between pixel centres, clamped to the edge pixels within half a pixel.
+            const double tx = cx + (x + 0.5 - cx) * factor - 0.5;
+            const double ty = (horizontal ? y + 0.5 : cy + (y + 0.5 - cy) * factor) - 0.5;
+            if (tx < -0.5 || ty < -0.5 || tx > s.width() - 0.5 || ty > s.height() - 0.5)
+                return std::nullopt;
+            const int x0 = int(std::floor(tx)), y0 = int(std::floor(ty));
+            const float wx = float(tx - x0), wy = float(ty - y0);
+            const auto at = [&s](int px, int py) {
+                return s.test(std::clamp(px, 0, s.width() - 1), std::clamp(py, 0, s.height() - 1));
+            };
+            return (1.0f - wy) * ((1.0f - wx) * at(x0, y0) + wx * at(x0 + 1, y0)) +
+                   wy * ((1.0f - wx) * at(x0, y0 + 1) + wx * at(x0 + 1, y0 + 1));
         };
     };
     // A coarse search over [1/2, 2] in steps of 2^(1/12), then a fine one around the best.

@@ -1,6 +1,8 @@
 # compare tests: synthetic pairs with known differences, the CLI, the bundled scenes end to end.
 stencilref_add_test(compare
     cli_test.cpp
+    diagnosis_test.cpp
+    hints_test.cpp
     metrics_test.cpp
 )
 target_link_libraries(compare_test PRIVATE stencilref::compare OpenImageIO::OpenImageIO

@@ -1,0 +1,135 @@
+// Hints for engine images and the advisory perceptual metric. Each test image is made from the
+// reference by one set-up mistake, computed here from its definition, and the hint must name it.
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "compare/compare.h"
+#include "core/image.h"
+
+namespace stencilref::compare {
+namespace {
+
+constexpr int kW = 128, kH = 96;
+
+/// A smooth, asymmetric pattern (linear colour) sampled at image point (u, v), in pixels.
+std::array<float, 3> pattern(double u, double v) {
+    const double a = std::sin(u / 9.0) * std::cos(v / 11.0);
+    const double b = std::sin((u + 2.0 * v) / 17.0);
+    return {float(0.45 + 0.35 * a), float(0.4 + 0.3 * b), float(0.2 + 0.15 * (u / kW) + 0.1 * a)};
+}
+
+/// The pattern at every pixel centre through `map` (pixel centre → pattern point).
+template <typename Map>
+Image render(Map map) {
+    Image im(kW, kH);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            const auto [u, v] = map(x + 0.5, y + 0.5);
+            const auto c = pattern(u, v);
+            for (std::size_t k = 0; k < 3; ++k) im.at(k, x, y) = c[k];
+        }
+    return im;
+}
+
+Image reference() {
+    return render([](double u, double v) { return std::pair{u, v}; });
+}
+
+/// The first hint, or "" when there is none.
+std::string firstHint(const CompareResult& r) { return r.hints.empty() ? "" : r.hints.front(); }
+
+TEST(Hints, AVerticallyFlippedImageIsNamed) {
+    const Image ref = reference();
+    const Image test = render([](double u, double v) { return std::pair{u, kH - v}; });
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("flipped vertically"), std::string::npos) << firstHint(r);
+}
+
+TEST(Hints, LinearValuesStoredAsSrgbAreNamed) {
+    const Image ref = reference();
+    Image test = ref;  // the engine wrote linear values unencoded; reading decoded them again
+    for (std::size_t c = 0; c < 3; ++c)
+        for (float& v : test.channel(c)) v = srgbToLinear(v);
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("encoded to sRGB once more"), std::string::npos) << firstHint(r);
+}
+
+TEST(Hints, SrgbValuesStoredAsLinearAreNamed) {
+    const Image ref = reference();
+    Image test = ref;
+    for (std::size_t c = 0; c < 3; ++c)
+        for (float& v : test.channel(c)) v = linearToSrgb(v);
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("decoded from sRGB once more"), std::string::npos) << firstHint(r);
+}
+
+TEST(Hints, AHalfPixelOffsetIsNamed) {
+    // Noise differs everywhere when sampled half a pixel off: each test pixel is the mean of a
+    // 2 × 2 block of the reference (pixel centres at integer coordinates).
+    std::mt19937 random(5);
+    std::uniform_real_distribution<float> unit(0.05f, 0.95f);
+    Image ref(kW, kH);
+    for (std::size_t c = 0; c < 3; ++c)
+        for (float& v : ref.channel(c)) v = unit(random);
+    Image test = ref;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            for (std::size_t c = 0; c < 3; ++c) {
+                const int x1 = std::min(x + 1, kW - 1), y1 = std::min(y + 1, kH - 1);
+                test.at(c, x, y) = 0.25f * (ref.at(c, x, y) + ref.at(c, x1, y) + ref.at(c, x, y1) +
+                                            ref.at(c, x1, y1));
+            }
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("half a pixel (+0.5, +0.5)"), std::string::npos) << firstHint(r);
+}
+
+TEST(Hints, AnotherFieldOfViewIsNamedWithItsScale) {
+    const Image ref = reference();
+    // The test shows everything 1.25 times larger about the centre.
+    const Image test = render([](double u, double v) {
+        return std::pair{kW / 2.0 + (u - kW / 2.0) / 1.25, kH / 2.0 + (v - kH / 2.0) / 1.25};
+    });
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("scaled 1.25× about the centre"), std::string::npos)
+        << firstHint(r);
+}
+
+TEST(Hints, AnotherAspectRatioIsNamedWithItsStretch) {
+    const Image ref = reference();
+    // The test shows everything 4/3 times wider (a 4:3 projection in a 16:9 frame, say).
+    const Image test = render([](double u, double v) {
+        return std::pair{kW / 2.0 + (u - kW / 2.0) * 0.75, v};
+    });
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("stretched 1.33× horizontally"), std::string::npos) << firstHint(r);
+}
+
+TEST(Hints, NoHintWhenTheImagesNearlyAgree) {
+    const Image ref = reference();
+    Image test = ref;
+    for (int x = 0; x < 20; ++x) test.at(0, x, 3) += 0.2f;
+    EXPECT_TRUE(compare(ref, test, {}).hints.empty());
+}
+
+TEST(Perceptual, YeesMetricIsReportedButNeverDecides) {
+    const Image ref = reference();
+    Image test = ref;
+    for (int y = 40; y < 60; ++y)
+        for (int x = 40; x < 60; ++x) test.at(1, x, y) = 0.0f;
+    CompareConfig withYee;
+    withYee.perceptual = true;
+    const CompareResult plain = compare(ref, test, {}), yee = compare(ref, test, withYee);
+    ASSERT_TRUE(yee.perceptual);
+    EXPECT_FALSE(plain.perceptual);
+    EXPECT_GT(yee.perceptual->pixelsFailed, 0u);
+    EXPECT_LE(yee.perceptual->pixelsFailed, std::size_t(kW * kH));
+    EXPECT_EQ(yee.status, plain.status);
+    EXPECT_EQ(yee.reason, plain.reason);
+}
+
+}  // namespace
+}  // namespace stencilref::compare
