@@ -121,7 +121,7 @@ public:
             if (!sameReceiver) return ArtifactClass::ReflectionMismatch;
         }
 
-        shadow = decideShadow(i);
+        shadow = decideShadow(i, inMirror);
         undecided |= shadow.missing;
         if (shadow.cls != ArtifactClass::None) return shadow.cls;
         if (!shadow.decided) return ArtifactClass::Other;
@@ -234,7 +234,11 @@ private:
         return whole >= least && std::abs(k - whole) <= kLayerTolerance;
     }
 
-    ShadowDecision decideShadow(std::size_t i) const {
+    /// The shadow class of pixel i. Colour decides where the reference is bright enough; the
+    /// test's AOVs decide where it is not, and inside a mirror also where the colour shows no
+    /// shadow factor: a mirror pixel adds the mirror's own shaded surface to the reflection, so
+    /// a reflected shadow blended twice is darker by less than (1 − alpha).
+    ShadowDecision decideShadow(std::size_t i, bool inMirror) const {
         ShadowDecision d;
         const bool receiver = m_ref.receiver[i] != 0.0f;
         const bool inShadow = receiver && m_ref.shadow[i] != 0.0f;
@@ -253,7 +257,7 @@ private:
                 } else if (k && *k <= -0.5) {
                     d.cls = ArtifactClass::MissingShadow;
                 }
-                return d;
+                if (d.cls != ArtifactClass::None || !inMirror || !m_test.shadowLayers) return d;
             }
             if (m_test.shadowLayers && darker && m_test.shadowLayers[i] >= 1.5f) {
                 d.cls = ArtifactClass::DoubleBlend;
@@ -274,7 +278,7 @@ private:
             receiver ? ArtifactClass::FalseShadow : ArtifactClass::ShadowOverhang;
         if (signal) {
             if (k && wholeAtLeast(*k, 1)) d.cls = darkening;
-            return d;
+            if (d.cls != ArtifactClass::None || !inMirror || !m_test.shadow) return d;
         }
         if (m_test.shadow) {
             if (m_test.shadow[i] != 0.0f && darker) d.cls = darkening;

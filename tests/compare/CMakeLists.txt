@@ -2,6 +2,7 @@
 stencilref_add_test(compare
     cli_test.cpp
     diagnosis_test.cpp
+    e2e_test.cpp
     hints_test.cpp
     metrics_test.cpp
 )

@@ -334,6 +334,25 @@ TEST(Diagnosis, InsideAMirrorTheSameReceiverGetsTheShadowClasses) {
     EXPECT_TRUE(onlyClass(r, ArtifactClass::DoubleBlend, 16)) << counts(r);
 }
 
+TEST(Diagnosis, InsideAMirrorTheTestsShadowLayersTellABlendTheMirrorsOwnSurfaceHides) {
+    // A mirror pixel adds (1 − reflectance) of the mirror's own surface to the reflection, so a
+    // reflected shadow blended twice is darker by less than 1 − alpha: no whole k in colour.
+    const Frame f;
+    Image ref = f.ref, test = f.test(true);
+    const Rect patch = {73, 43, 76, 46};
+    const Rgb glass = {0.06f, 0.065f, 0.07f};  // 0.1 × the glass colour
+    const auto mirrorPixel = [&](float shade) {
+        const Rgb r = scaled(Frame::kMirrorLit, 0.9f * shade);
+        return Rgb{r[0] + glass[0], r[1] + glass[1], r[2] + glass[2]};
+    };
+    fillColour(ref, Frame::kMirrorShadow, mirrorPixel(0.5f));
+    fillColour(test, Frame::kMirrorShadow, mirrorPixel(0.5f));
+    fillColour(test, patch, mirrorPixel(0.25f));
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::DoubleBlend, 16)) << counts(r);
+    EXPECT_EQ(r.diagnosis.doubleBlend.fromShadowLayers, 16u);
+}
+
 TEST(Diagnosis, InsideAMirrorAnotherObjectIsReflectionMismatch) {
     const Frame f;
     Image test = f.test(true);
