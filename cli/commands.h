@@ -68,6 +68,9 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options);
 /// stdout) and writes the JSON; returns 0.
 int runRaster(const RasterOptions& options);
 
+/// `compare REF TEST`: the comparison and its diagnosis (cli/compare.cpp).
+Command addCompareCommand(CLI::App& app);
+
 /// `bench trace`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchTraceCommand(CLI::App& bench);
 /// `bench raster`, registered on the `bench` subcommand; returns it and how to run it.

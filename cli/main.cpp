@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
         {cli::addRasterCommand(app, raster), [&raster] { return cli::runRaster(raster); }});
     commands.push_back(
         {cli::addTraceCommand(app, trace), [&trace] { return cli::runTrace(trace); }});
+    commands.push_back(cli::addCompareCommand(app));
     CLI::App* bench =
         app.add_subcommand("bench", "Benchmarks that print figures measured in one process");
     bench->require_subcommand(1);
