@@ -2,7 +2,7 @@
 /// The stencil rasterizer: the lecture's planar mirrors and planar shadows drawn with the stencil
 /// buffer on OSMesa (llvmpipe, or softpipe with GALLIUM_DRIVER=softpipe), OpenGL 3.3 core.
 ///
-/// Conventions (DESIGN.md, "The contract between the two renderers"): linear RGB, row 0 of every
+/// Conventions (docs/architecture.md, "What both renderers implement"): linear RGB, row 0 of every
 /// returned image is the TOP row, pixel (x, y) samples the image point (x + ox, y + oy) for the
 /// offsets of scenes::sampleOffsets(spp). The scene's meshes are world space, so W = I and the
 /// lecture's World * Reflect * View * Projection is P * V * R here (column vectors).
@@ -42,7 +42,7 @@ inline constexpr int kMaxLights = 16;
 /// accept-once shadow stencil, receiver confinement) off, everything else kept.
 enum class Variant { Stencil, Naive };
 
-/// One switch per protection of DESIGN.md's table; true = the protection is on.
+/// One switch per protection of the table in docs/architecture.md; true = the protection is on.
 struct Protections {
     bool mirrorStencil = true;    ///< off: the reflection is painted outside the mirror
     bool clipPlane = true;        ///< off: what is behind the mirror appears in it
@@ -55,12 +55,13 @@ struct Protections {
     /// The protections a variant starts from (naive: the three stencil protections off).
     static Protections forVariant(Variant variant);
     /// The command-line names of the protections that are off ("no-mirror-stencil", ...),
-    /// in the order of DESIGN.md's table.
+    /// in the order of protectionTable().
     std::vector<std::string> disabledNames() const;
 };
 
-/// One row of DESIGN.md's protection table: the toggle that turns it off, what the user sees
-/// without it, and its switch in Protections. The CLI's flags and the metadata come from here.
+/// One row of the protection table (docs/architecture.md): the toggle that turns it off, what
+/// the user sees without it, and its switch in Protections. The CLI's flags and the metadata
+/// come from here.
 struct ProtectionInfo {
     const char* toggle;       ///< "no-mirror-stencil", ...
     const char* withoutIt;    ///< the artifact, for --help
@@ -68,7 +69,7 @@ struct ProtectionInfo {
     bool stencil;             ///< one of the three stencil protections `naive` turns off
 };
 
-/// The seven protections in the order of DESIGN.md's table.
+/// The seven protections, in the order of the table in docs/architecture.md.
 std::span<const ProtectionInfo> protectionTable();
 
 /// How to rasterize a frame.
@@ -115,7 +116,7 @@ public:
     Rasterizer& operator=(const Rasterizer&) = delete;
 
     /// Renders one frame: colour (linear, A = 1), the AOV channels of core/aov.h and the
-    /// EXR metadata of DESIGN.md. Row 0 is the top.
+    /// EXR metadata of docs/aov.md. Row 0 is the top.
     Image render(const RasterConfig& config);
 
     /// The passes of the last render(), in order, with their times.

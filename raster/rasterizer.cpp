@@ -1,4 +1,4 @@
-// The stencil rasterizer's passes (DESIGN.md, "The rasterizer"; shared/seed-notes.md).
+// The stencil rasterizer's passes (docs/architecture.md, "The rasterizer").
 //
 // Per sample, with the projection jittered to the sample's sub-pixel offset:
 //   scene           every object, back faces culled (CCW fronts); each writes its receiver id
@@ -183,7 +183,7 @@ void main() {
         oColor = uColor;
         oZ = uZ;
     } else {
-        // c = albedo(uv) * (ambient + sum colour * max(0, n.l)), no fall-off (DESIGN.md).
+        // c = albedo(uv) * (ambient + sum colour * max(0, n.l)), no fall-off (docs/architecture.md).
         vec3 n = normalize(vNormal);
         vec3 albedo = uAlbedo;
         if (uTextured == 1) albedo *= texture(uTexture, vUv).rgb;

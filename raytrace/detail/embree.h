@@ -167,7 +167,7 @@ private:
 // ---- Ray set-up shared by render() and traceBare() ----
 
 inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
-/// Tiles are 8 × 8 pixels, traced in 4 × 4 block order (EMBREE-NOTES.md).
+/// Tiles are 8 × 8 pixels, traced in 4 × 4 block order (measured fastest for Embree 3 streams).
 inline constexpr int kTileSize = 8;
 inline constexpr int kTilePixels = kTileSize * kTileSize;
 

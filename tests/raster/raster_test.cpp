@@ -1,5 +1,5 @@
 // The stencil rasterizer: each protection shows its artifact only when toggled off, shadows and
-// mirrors come out as DESIGN.md's contract says, llvmpipe and softpipe agree. Scenes are built in
+// mirrors come out as the contract says, llvmpipe and softpipe agree. Scenes are built in
 // code and kept small (the suite also runs under ASan + UBSan).
 
 #include <unistd.h>
