@@ -38,6 +38,7 @@
 #include "core/error.h"
 #include "raster/detail/depth_stencil.h"
 #include "raster/detail/gl.h"
+#include "raster/detail/shaders.h"
 #include "raster/raster.h"
 #include "scenes/matrices.h"
 
@@ -117,93 +118,6 @@ constexpr unsigned aovBit(int aov) { return 1u << (aov + 1); }
 constexpr unsigned kWriteAllAovs = ((1u << (kAovCount + 1)) - 1u) & ~kWriteColour;
 
 const float kInfinity = std::numeric_limits<float>::infinity();
-
-constexpr const char* kVertexShader = R"(#version 330 core
-// World-space vertices (the scene's meshes are already in world space: W = I).
-layout(location = 0) in vec3 aPosition;
-layout(location = 1) in vec3 aNormal;
-layout(location = 2) in vec2 aUv;
-
-uniform mat4 uFlatten;     // shadow(L, plane), undivided; identity outside the shadow passes
-uniform mat4 uClipFromWorld; // P (jittered) * V * R
-uniform mat4 uEyeFromWorld;  // V * R, for the positive view depth Z
-uniform vec4 uMirrorPlane; // clip distance 0: keep n.p + d >= 0 (the mirror's front side)
-uniform vec4 uCasterPlane; // clip distance 1: keep the caster's side of the light
-
-out vec3 vWorldPosition;   // the REAL (unreflected) point: reflected surfaces are lit as real ones
-out vec3 vNormal;
-out vec2 vUv;
-out float vViewDepth;
-out float gl_ClipDistance[2];
-invariant gl_Position;     // the mark pass must reproduce the scene pass's depths exactly
-
-void main() {
-    vec4 world = vec4(aPosition, 1.0);
-    vec4 flattened = uFlatten * world;
-    gl_Position = uClipFromWorld * flattened;
-    vec4 eye = uEyeFromWorld * flattened;
-    gl_ClipDistance[0] = dot(uMirrorPlane, flattened);
-    gl_ClipDistance[1] = dot(uCasterPlane, world);
-    vWorldPosition = aPosition;
-    vNormal = aNormal;
-    vUv = aUv;
-    vViewDepth = -eye.z / eye.w;
-}
-)";
-
-constexpr const char* kFragmentShader = R"(#version 330 core
-in vec3 vWorldPosition;
-in vec3 vNormal;
-in vec2 vUv;
-in float vViewDepth;
-
-uniform int uFlat;          // 1: constant colour uColor and Z uZ (reset, shadows, layers)
-uniform vec4 uColor;
-uniform float uZ;
-uniform vec3 uAlbedo;
-uniform int uTextured;
-uniform sampler2D uTexture; // linear RGB32F, nearest or bilinear, no mipmaps
-uniform vec3 uAmbient;
-uniform int uLightCount;
-uniform vec4 uLightVector[16]; // (position, 1) or (towards the light, 0)
-uniform vec3 uLightColor[16];
-uniform float uAov[6];         // mirror, bounces, objectId, receiver, shadow, shadowLayers
-
-layout(location = 0) out vec4 oColor;
-layout(location = 1) out float oMirror;
-layout(location = 2) out float oBounces;
-layout(location = 3) out float oObjectId;
-layout(location = 4) out float oReceiver;
-layout(location = 5) out float oShadow;
-layout(location = 6) out float oShadowLayers;
-layout(location = 7) out float oZ;
-
-void main() {
-    if (uFlat == 1) {
-        oColor = uColor;
-        oZ = uZ;
-    } else {
-        // c = albedo(uv) * (ambient + sum colour * max(0, n.l)), no fall-off (DESIGN.md).
-        vec3 n = normalize(vNormal);
-        vec3 albedo = uAlbedo;
-        if (uTextured == 1) albedo *= texture(uTexture, vUv).rgb;
-        vec3 light = uAmbient;
-        for (int i = 0; i < uLightCount; ++i) {
-            vec3 l = uLightVector[i].w != 0.0 ? normalize(uLightVector[i].xyz - vWorldPosition)
-                                              : uLightVector[i].xyz;
-            light += uLightColor[i] * max(0.0, dot(n, l));
-        }
-        oColor = vec4(albedo * light, 1.0);
-        oZ = vViewDepth;
-    }
-    oMirror = uAov[0];
-    oBounces = uAov[1];
-    oObjectId = uAov[2];
-    oReceiver = uAov[3];
-    oShadow = uAov[4];
-    oShadowLayers = uAov[5];
-}
-)";
 
 enum class Cull { None, BackCcwFront, BackCwFront };
 enum class Blend { None, ShadowDarken, AddLayers, MirrorTerm };
@@ -286,10 +200,10 @@ struct DrawParams {
     glm::mat4 eyeFromWorld{1.0f};
     glm::vec4 mirrorPlane = kNoClip;
     glm::vec4 casterPlane = kNoClip;
-    bool flat = false;
+    bool constantColour = false;  ///< draw `colour` and Z = `z` instead of the shaded surface
     glm::vec4 colour{0.0f, 0.0f, 0.0f, 1.0f};
     float z = 0.0f;
-    std::array<float, 6> aov{};
+    std::array<float, detail::kDrawAovCount> aov{};  ///< Mirror..ShadowLayers of aov::Aov
 };
 
 struct GpuMesh {
@@ -315,8 +229,8 @@ struct Rasterizer::Impl {
     GLuint query = 0;
 
     // uniform locations
-    int uFlatten, uClipFromWorld, uEyeFromWorld, uMirrorPlane, uCasterPlane, uFlat, uColor, uZ,
-        uAlbedo, uTextured, uTexture, uAmbient, uLightCount, uLightVector, uLightColor, uAov;
+    int uFlatten, uClipFromWorld, uEyeFromWorld, uMirrorPlane, uCasterPlane, uConstantColor, uColor,
+        uZ, uAlbedo, uTextured, uTexture, uAmbient, uLightCount, uLightVector, uLightColor, uAov;
 
     // the frame being drawn
     const RasterConfig* config = nullptr;
@@ -330,7 +244,8 @@ struct Rasterizer::Impl {
     Impl(const scenes::Scene& s, int threads)
         : scene(s),
           context(threads),
-          program(kVertexShader, kFragmentShader, "surface"),
+          program(detail::surfaceVertexShader().c_str(), detail::surfaceFragmentShader().c_str(),
+                  "surface"),
           framebuffer(s.camera.width, s.camera.height, kAovCount) {
         const GLuint p = program.id();
         uFlatten = program.uniform("uFlatten");
@@ -338,7 +253,7 @@ struct Rasterizer::Impl {
         uEyeFromWorld = program.uniform("uEyeFromWorld");
         uMirrorPlane = program.uniform("uMirrorPlane");
         uCasterPlane = program.uniform("uCasterPlane");
-        uFlat = program.uniform("uFlat");
+        uConstantColor = program.uniform("uConstantColor");
         uColor = program.uniform("uColor");
         uZ = program.uniform("uZ");
         uAlbedo = program.uniform("uAlbedo");
@@ -469,10 +384,10 @@ struct Rasterizer::Impl {
         glUniformMatrix4fv(uEyeFromWorld, 1, GL_FALSE, glm::value_ptr(d.eyeFromWorld));
         glUniform4fv(uMirrorPlane, 1, glm::value_ptr(d.mirrorPlane));
         glUniform4fv(uCasterPlane, 1, glm::value_ptr(d.casterPlane));
-        glUniform1i(uFlat, d.flat ? 1 : 0);
+        glUniform1i(uConstantColor, d.constantColour ? 1 : 0);
         glUniform4fv(uColor, 1, glm::value_ptr(d.colour));
         glUniform1f(uZ, d.z);
-        glUniform1fv(uAov, 6, d.aov.data());
+        glUniform1fv(uAov, GLsizei(d.aov.size()), d.aov.data());
         const std::size_t m = std::size_t(object.material) < scene.materials.size()
                                   ? std::size_t(object.material)
                                   : 0;
@@ -590,7 +505,7 @@ struct Rasterizer::Impl {
             d.eyeFromWorld = view * reflect;
             d.mirrorPlane = reflected && protections.clipPlane ? mirrorPlane : kNoClip;
             d.casterPlane = protections.casterClip ? plane : kNoClip;
-            d.flat = true;
+            d.constantColour = true;
             const int ref = (receiverIds[r] << kStencilReceiverShift) | mirrorId;
 
             // 1. Count the flattened fragments on this receiver's pixels (an AOV, not the
@@ -681,7 +596,7 @@ struct Rasterizer::Impl {
             reset.writeMask = kWriteColour | (kWriteAllAovs & ~aovBit(kAovMirror));
             applyRenderState(reset);
             DrawParams d = direct;
-            d.flat = true;
+            d.constantColour = true;
             d.colour = glm::vec4(scene.background, 1.0f);
             d.z = kInfinity;
             d.aov = {1.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f};

@@ -1,6 +1,8 @@
-# raster tests: the DepthStencilState truth table, the protections' artifacts, the drivers.
+# raster tests: the DepthStencilState truth table, the protections' artifacts, the drivers, the
+# shaders' injected constants.
 stencilref_add_test(raster
     depth_stencil_test.cpp
     raster_test.cpp
+    shaders_test.cpp
 )
 target_link_libraries(raster_test PRIVATE stencilref::raster)

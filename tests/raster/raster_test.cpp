@@ -620,5 +620,47 @@ TEST(Errors, ASampleCountBelowOneIsRefused) {
     EXPECT_THROW((void)rasterize(scene, config), Error);
 }
 
+// --- the shader's light arrays ------------------------------------------------------------------
+
+/// A quad facing the camera, filling the image, lit head-on by `lights` directional lights of
+/// colours 0.01, 0.02, ...: each light adds a different amount, so a lost one shows.
+Scene makeManyLightsScene(int lights) {
+    Scene scene = makeBaseScene(16, 12);
+    scene.camera.eye = {0.0f, 0.0f, -3.0f};
+    scene.camera.target = {0.0f, 0.0f, 0.0f};
+    scene.shadow.reset();
+    scene.lights.clear();
+    for (int i = 0; i < lights; ++i)
+        scene.lights.push_back({scenes::LightType::Directional,
+                                glm::vec3(0.0f),
+                                {0.0f, 0.0f, 1.0f},
+                                glm::vec3(0.01f * float(i + 1))});
+    addObject(scene, "wall", scenes::makeQuad({20.0f, 20.0f}), 2,
+              Transform{glm::vec3(1.0f), {0, 180, 0}, {0, 0, 0}});
+    finish(scene);
+    return scene;
+}
+
+TEST(Lights, AllKMaxLightsLightsReachTheShader) {
+    ASSERT_EQ(kMaxLights, 16);
+    const Scene scene = makeManyLightsScene(kMaxLights);
+    const Image image = rasterize(scene, RasterConfig{});
+    // n.l = 1 for every light: c = albedo * (ambient + 0.01 * (1 + 2 + ... + 16)).
+    const glm::vec3 expected = scene.materials[2].albedo * (scene.ambient + glm::vec3(1.36f));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(image.at(std::size_t(k), 8, 6), expected[k], 1e-4f);
+}
+
+TEST(Lights, OneMoreThanKMaxLightsIsRefused) {
+    const Scene scene = makeManyLightsScene(kMaxLights + 1);
+    try {
+        Rasterizer rasterizer(scene);
+        FAIL() << "expected an error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/lights");
+        EXPECT_NE(std::string(e.what()).find("17 lights"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("at most 16"), std::string::npos) << e.what();
+    }
+}
+
 }  // namespace
 }  // namespace stencilref::raster
