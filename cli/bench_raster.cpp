@@ -64,11 +64,9 @@ Command addBenchRasterCommand(CLI::App& bench) {
                 series[0].name = "plain";
                 series[0].config.scenePassOnly = true;
                 series[1].name = "stencil";
-                series[1].config.variant = raster::Variant::Stencil;
                 series[2].name = "naive";
-                series[2].config.variant = raster::Variant::Naive;
+                series[2].config.protections = raster::Protections::naive();
                 for (Series& s : series) {
-                    s.config.protections = raster::Protections::forVariant(s.config.variant);
                     s.config.measurePasses = true;
                     s.config.threads = o->threads;
                 }

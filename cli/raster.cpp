@@ -74,9 +74,8 @@ Command addRasterCommand(CLI::App& app) {
 
     return {sub, [o, protections] {
                 raster::RasterConfig config;
-                config.variant =
-                    o->variant == "naive" ? raster::Variant::Naive : raster::Variant::Stencil;
-                config.protections = raster::Protections::forVariant(config.variant);
+                config.protections =
+                    o->variant == "naive" ? raster::Protections::naive() : raster::Protections{};
                 for (std::size_t k = 0; k < o->off.size(); ++k)
                     if (o->off[k]) config.protections.*(protections[k].flag) = false;
                 config.spp = o->spp;
@@ -93,12 +92,9 @@ Command addRasterCommand(CLI::App& app) {
                 writeImage(image, o->output);
                 if (!o->png.empty()) writeImage(image, o->png);
 
-                std::string toggles;
-                for (const std::string& t : config.protections.disabledNames())
-                    toggles += " --" + t;
                 const std::string summary = fmt::format(
-                    "raster: {} -> {} ({}x{}, {}{}, spp {}, {:.0f} ms, {})", o->scene, o->output,
-                    image.width(), image.height(), raster::variantName(config.variant), toggles,
+                    "raster: {} -> {} ({}x{}, {}, spp {}, {:.0f} ms, {})", o->scene, o->output,
+                    image.width(), image.height(), raster::variantName(config.protections),
                     config.spp, ms, rasterizer.glInfo().renderer);
                 if (o->json != "-") fmt::print("{}\n", summary);
                 if (!o->json.empty()) {
@@ -108,7 +104,7 @@ Command addRasterCommand(CLI::App& app) {
                     j["png"] = o->png.empty() ? nlohmann::json(nullptr) : nlohmann::json(o->png);
                     j["width"] = image.width();
                     j["height"] = image.height();
-                    j["variant"] = raster::variantName(config.variant);
+                    j["variant"] = raster::variantName(config.protections);
                     j["toggles"] = config.protections.disabledNames();
                     j["spp"] = config.spp;
                     j["ms"] = ms;

@@ -33,10 +33,10 @@ int main(int argc, char** argv) {
         traceConfig.maxDepth = 1;
         const Image reference = raytrace::trace(scene, traceConfig);
 
-        // 3. The technique under test; Variant::Naive would show its artifacts instead.
+        // 3. The technique under test, every protection on; Protections::naive() would show
+        //    its artifacts instead.
         raster::RasterConfig rasterConfig;
-        rasterConfig.variant = raster::Variant::Stencil;
-        rasterConfig.protections = raster::Protections::forVariant(rasterConfig.variant);
+        rasterConfig.protections = raster::Protections{};
         const Image test = raster::rasterize(scene, rasterConfig);
 
         // 4. Compare the colour in sRGB, as a viewer would see it: a pixel differs when any

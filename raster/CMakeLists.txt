@@ -19,6 +19,7 @@ add_custom_command(
 add_library(stencilref_raster
     depth_stencil.cpp
     gl_context.cpp
+    protections.cpp
     rasterizer.cpp
     shaders.cpp
     ${STENCILREF_RASTER_GENERATED}/raster/generated/shaders.h

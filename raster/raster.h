@@ -38,11 +38,8 @@ inline constexpr int kMaxReceivers = 15;
 /// The most lights the shader takes.
 inline constexpr int kMaxLights = 16;
 
-/// `stencil`: the technique complete; `naive`: the three stencil protections (mirror mask,
-/// accept-once shadow stencil, receiver confinement) off, everything else kept.
-enum class Variant { Stencil, Naive };
-
-/// One switch per protection of DESIGN.md's table; true = the protection is on.
+/// One switch per protection of DESIGN.md's table; true = the protection is on. The default is
+/// the technique complete, the `stencil` variant.
 struct Protections {
     bool mirrorStencil = true;    ///< off: the reflection is painted outside the mirror
     bool clipPlane = true;        ///< off: what is behind the mirror appears in it
@@ -52,30 +49,39 @@ struct Protections {
     bool receiverStencil = true;  ///< off: shadows hang off the receiver's edge
     bool casterClip = true;       ///< off: caster parts below the receiver plane cast false shadows
 
-    /// The protections a variant starts from (naive: the three stencil protections off).
-    static Protections forVariant(Variant variant);
-    /// The command-line names of the protections that are off ("no-mirror-stencil", ...),
-    /// in the order of DESIGN.md's table.
+    /// The `naive` variant: the three stencil protections (mirror mask, accept-once shadow
+    /// stencil, receiver confinement) off, everything else on.
+    static Protections naive();
+    /// The toggles of the protections that are off ("no-mirror-stencil", ...), in table order.
     std::vector<std::string> disabledNames() const;
+
+    /// Equal when every switch is.
+    bool operator==(const Protections&) const = default;
 };
 
 /// One row of DESIGN.md's protection table: the toggle that turns it off, what the user sees
-/// without it, and its switch in Protections. The CLI's flags and the metadata come from here.
+/// without it, and its switch in Protections. The CLI's flags, the naive variant and the
+/// metadata all come from here.
 struct ProtectionInfo {
     const char* toggle;       ///< "no-mirror-stencil", ...
-    const char* withoutIt;    ///< the artifact, for --help
+    const char* withoutIt;    ///< the artifact, a sentence for --help
     bool Protections::*flag;  ///< &Protections::mirrorStencil, ...
-    bool stencil;             ///< one of the three stencil protections `naive` turns off
+    bool offInNaive;          ///< one of the three stencil protections the naive variant lacks
 };
 
 /// The seven protections in the order of DESIGN.md's table.
 std::span<const ProtectionInfo> protectionTable();
 
+/// The name of the variant `protections` make: "stencil" when none is off, "naive" when exactly
+/// the three of Protections::naive() are off, else the toggles of those off joined by commas
+/// ("no-clip-plane", "no-mirror-stencil,no-cull-flip").
+std::string variantName(const Protections& protections);
+
 /// How to rasterize a frame.
 struct RasterConfig {
-    Variant variant = Variant::Stencil;
-    Protections protections;  ///< usually Protections::forVariant(variant) plus toggles
-    int spp = 1;              ///< samples per pixel (scenes::sampleOffsets), >= 1
+    /// Which protections are on; the variant's name is derived from them (variantName).
+    Protections protections;
+    int spp = 1;  ///< samples per pixel (scenes::sampleOffsets), >= 1
     /// llvmpipe threads (LP_NUM_THREADS), 0 = Mesa's default (one per core). Mesa reads it once
     /// per process, when the first context is created: later values have no effect.
     int threads = 0;
@@ -130,8 +136,5 @@ private:
 
 /// Renders `scene` once with a fresh Rasterizer.
 Image rasterize(const scenes::Scene& scene, const RasterConfig& config);
-
-/// "stencil" or "naive".
-const char* variantName(Variant variant);
 
 }  // namespace stencilref::raster

@@ -44,57 +44,6 @@
 
 namespace stencilref::raster {
 
-std::span<const ProtectionInfo> protectionTable() {
-    static constexpr ProtectionInfo kTable[] = {
-        {"no-mirror-stencil",
-         "Draw the reflected scene without the mirror's stencil mask: the reflection is painted "
-         "outside the mirror",
-         &Protections::mirrorStencil, true},
-        {"no-clip-plane",
-         "No clip plane at the mirror in the reflected pass: what is behind the mirror appears "
-         "in it",
-         &Protections::clipPlane, false},
-        {"no-cull-flip",
-         "Keep glFrontFace(GL_CCW) in the reflected pass: the reflected objects are drawn inside "
-         "out",
-         &Protections::cullFlip, false},
-        {"no-depth-reset",
-         "Do not reset depth inside the mirror: the reflection is hidden behind the mirror's own "
-         "depth (the mirror shows only its surface)",
-         &Protections::depthReset, false},
-        {"no-shadow-stencil",
-         "No accept-once stencil bit: where flattened polygons overlap the shadow is blended "
-         "again, darker ((1 - alpha)^layers: double blending)",
-         &Protections::shadowStencil, true},
-        {"no-receiver-stencil",
-         "Do not confine shadows to the receiver's pixels: the shadow hangs off the receiver's "
-         "edge",
-         &Protections::receiverStencil, true},
-        {"no-caster-clip",
-         "Do not clip casters at the receiver plane: caster parts below the plane cast false "
-         "shadows",
-         &Protections::casterClip, false},
-    };
-    return kTable;
-}
-
-Protections Protections::forVariant(Variant variant) {
-    Protections p;
-    if (variant == Variant::Naive)
-        for (const ProtectionInfo& info : protectionTable())
-            if (info.stencil) p.*info.flag = false;
-    return p;
-}
-
-std::vector<std::string> Protections::disabledNames() const {
-    std::vector<std::string> names;
-    for (const ProtectionInfo& info : protectionTable())
-        if (!(this->*info.flag)) names.emplace_back(info.toggle);
-    return names;
-}
-
-const char* variantName(Variant variant) { return variant == Variant::Naive ? "naive" : "stencil"; }
-
 namespace {
 
 using detail::checkGlError;
@@ -684,10 +633,6 @@ struct Rasterizer::Impl {
         glUseProgram(program.id());
         config = &c;
         protections = c.protections;
-        const Protections v = Protections::forVariant(c.variant);
-        protections.mirrorStencil &= v.mirrorStencil;
-        protections.shadowStencil &= v.shadowStencil;
-        protections.receiverStencil &= v.receiverStencil;
         timings.clear();
 
         const int w = framebuffer.width(), h = framebuffer.height();
@@ -743,7 +688,7 @@ struct Rasterizer::Impl {
         if (scene.shadow) provenance.shadowAlpha = scene.shadow->alpha;
         auto& m = image.metadata();
         aov::writeCommonMetadata(m, provenance);
-        m[aov::kMetaVariant] = variantName(c.variant);
+        m[aov::kMetaVariant] = variantName(protections);
         std::string toggles;
         for (const std::string& t : protections.disabledNames())
             toggles += (toggles.empty() ? "" : ",") + t;

@@ -100,10 +100,9 @@ Scene makeLectureDemo(int w = 128, int h = 96) {
     return scene;
 }
 
-RasterConfig configFor(Variant variant) {
+RasterConfig configFor(const Protections& protections) {
     RasterConfig c;
-    c.variant = variant;
-    c.protections = Protections::forVariant(variant);
+    c.protections = protections;
     return c;
 }
 
@@ -187,8 +186,8 @@ TEST(LectureDemo, StencilDrawsReflectionAndShadowWhereTheyBelong) {
 
 TEST(MirrorStencil, NaiveVariantPaintsReflectedPixelsOutsideTheMirror) {
     const Scene scene = makeLectureDemo();
-    const Image stencil = rasterize(scene, configFor(Variant::Stencil));
-    const Image naive = rasterize(scene, configFor(Variant::Naive));
+    const Image stencil = rasterize(scene, configFor(Protections{}));
+    const Image naive = rasterize(scene, configFor(Protections::naive()));
     auto leaked = [](const Image& image) {
         return countPixels(image, [&](int x, int y) {
             return value(image, aov::kMirror, x, y) == 0.0f &&
@@ -197,10 +196,14 @@ TEST(MirrorStencil, NaiveVariantPaintsReflectedPixelsOutsideTheMirror) {
     };
     EXPECT_EQ(leaked(stencil), 0);
     EXPECT_GT(leaked(naive), 50);
+    EXPECT_EQ(naive.metadata().at(aov::kMetaVariant), "naive");
     EXPECT_EQ(naive.metadata().at(aov::kMetaToggles),
               "no-mirror-stencil,no-shadow-stencil,no-receiver-stencil");
-    // The toggle alone leaks the same way.
-    EXPECT_GT(leaked(rasterize(scene, configWithout(&Protections::mirrorStencil))), 50);
+    // The toggle alone leaks the same way, and names the variant.
+    const Image toggled = rasterize(scene, configWithout(&Protections::mirrorStencil));
+    EXPECT_GT(leaked(toggled), 50);
+    EXPECT_EQ(toggled.metadata().at(aov::kMetaVariant), "no-mirror-stencil");
+    EXPECT_EQ(toggled.metadata().at(aov::kMetaToggles), "no-mirror-stencil");
     saveOnFailure("leak", stencil, naive);
 }
 
