@@ -19,7 +19,7 @@
 // The eye behind a mirror's plane skips its passes (the mirror is culled, reflects nothing);
 // so does a mirror the mark pass found fully hidden (an occlusion query).
 //
-// Colour attachment 0 is RGBA32F; attachments 1..7 are the R32F AOVs in kAovChannels' order.
+// Colour attachment 0 is RGBA32F; attachments 1..7 are the R32F AOVs in aov::Aov's order.
 // Only attachment 0 is ever blended (and shadowLayers, additively, in its own draws).
 
 #include <algorithm>
@@ -38,6 +38,7 @@
 #include "core/error.h"
 #include "raster/detail/depth_stencil.h"
 #include "raster/detail/gl.h"
+#include "raster/detail/row_order.h"
 #include "raster/detail/shaders.h"
 #include "raster/raster.h"
 #include "scenes/matrices.h"
@@ -48,23 +49,13 @@ namespace {
 
 using detail::checkGlError;
 
-// The R32F attachments 1..7, in this order.
-enum Aov {
-    kAovMirror,
-    kAovBounces,
-    kAovObjectId,
-    kAovReceiver,
-    kAovShadow,
-    kAovLayers,
-    kAovZ,
-    kAovCount
-};
-constexpr std::array<const char*, kAovCount> kAovChannels = {
-    aov::kMirror, aov::kBounces,      aov::kObjectId, aov::kReceiver,
-    aov::kShadow, aov::kShadowLayers, aov::kZ};
+using aov::Aov;
+
+/// The colour attachment that holds AOV `a` (Mirror..Z; 0 is the colour).
+constexpr int attachmentOf(Aov a) { return 1 + int(a); }
 constexpr unsigned kWriteColour = 1u;
-constexpr unsigned aovBit(int aov) { return 1u << (aov + 1); }
-constexpr unsigned kWriteAllAovs = ((1u << (kAovCount + 1)) - 1u) & ~kWriteColour;
+constexpr unsigned aovBit(Aov a) { return 1u << attachmentOf(a); }
+constexpr unsigned kWriteAllAovs = ((1u << (aov::kSharedAovCount + 1)) - 1u) & ~kWriteColour;
 
 const float kInfinity = std::numeric_limits<float>::infinity();
 
@@ -93,7 +84,7 @@ void applyRenderState(const RenderState& s) {
         glCullFace(GL_BACK);
         glFrontFace(s.cull == Cull::BackCwFront ? GL_CW : GL_CCW);
     }
-    for (int i = 0; i <= kAovCount; ++i) {
+    for (int i = 0; i <= aov::kSharedAovCount; ++i) {
         const GLboolean on = (s.writeMask >> i) & 1u ? GL_TRUE : GL_FALSE;
         // Colour: A stays 1 (never written by a blended draw).
         glColorMaski(GLuint(i), on, on, on, i == 0 && s.blend != Blend::None ? GL_FALSE : on);
@@ -108,7 +99,7 @@ void applyRenderState(const RenderState& s) {
             glBlendFunc(GL_ZERO, GL_ONE_MINUS_SRC_ALPHA);
             break;
         case Blend::AddLayers:
-            glEnablei(GL_BLEND, GLuint(1 + kAovLayers));
+            glEnablei(GL_BLEND, GLuint(attachmentOf(Aov::ShadowLayers)));
             glBlendEquation(GL_FUNC_ADD);
             glBlendFunc(GL_ONE, GL_ONE);
             break;
@@ -195,7 +186,7 @@ struct Rasterizer::Impl {
           context(threads),
           program(detail::surfaceVertexShader().c_str(), detail::surfaceFragmentShader().c_str(),
                   "surface"),
-          framebuffer(s.camera.width, s.camera.height, kAovCount) {
+          framebuffer(s.camera.width, s.camera.height, aov::kSharedAovCount) {
         const GLuint p = program.id();
         uFlatten = program.uniform("uFlatten");
         uClipFromWorld = program.uniform("uClipFromWorld");
@@ -387,17 +378,15 @@ struct Rasterizer::Impl {
         const std::vector<float> colour = framebuffer.readColour();
         const std::vector<std::uint8_t> stencil = framebuffer.readStencil();
         Image c(w, h), s(w, h);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                const std::size_t gl = std::size_t(h - 1 - y) * w + x;
-                for (int k = 0; k < 3; ++k) c.at(std::size_t(k), x, y) = colour[gl * 4 + k];
-                // Stencil made visible: R = accept-once bit, G = receiver id / 15,
-                // B = mirror id / 7.
-                const std::uint8_t v = stencil[gl];
-                s.at(0, x, y) = (v & kStencilAcceptOnceBit) ? 1.0f : 0.0f;
-                s.at(1, x, y) = float((v & kStencilReceiverMask) >> kStencilReceiverShift) / 15.0f;
-                s.at(2, x, y) = float(v & kStencilMirrorMask) / 7.0f;
-            }
+        detail::forEachPixelFlipped(w, h, [&](int x, int y, std::size_t gl) {
+            for (int k = 0; k < 3; ++k) c.at(std::size_t(k), x, y) = colour[gl * 4 + k];
+            // Stencil made visible: R = accept-once bit, G = receiver id / 15, B = mirror id / 7.
+            const std::uint8_t v = stencil[gl];
+            s.at(0, x, y) = (v & kStencilAcceptOnceBit) ? 1.0f : 0.0f;
+            s.at(1, x, y) =
+                float((v & kStencilReceiverMask) >> kStencilReceiverShift) / float(kMaxReceivers);
+            s.at(2, x, y) = float(v & kStencilMirrorMask) / float(kMaxMirrors);
+        });
         std::error_code ec;
         std::filesystem::create_directories(config->dumpPassesDir, ec);
         const std::string stem = fmt::format("s{}_{:02}_{}", sampleIndex, passIndex, name);
@@ -462,7 +451,7 @@ struct Rasterizer::Impl {
             RenderState layers;
             layers.cull = Cull::None;
             layers.blend = Blend::AddLayers;
-            layers.writeMask = aovBit(kAovLayers);
+            layers.writeMask = aovBit(Aov::ShadowLayers);
             layers.clipMirror = reflected && protections.clipPlane;
             layers.clipCaster = protections.casterClip;
             layers.polygonOffset = true;
@@ -480,7 +469,7 @@ struct Rasterizer::Impl {
             // 2. Darken: black at alpha, each pixel once, only on this receiver's pixels.
             RenderState dark = layers;
             dark.blend = Blend::ShadowDarken;
-            dark.writeMask = kWriteColour | aovBit(kAovShadow);
+            dark.writeMask = kWriteColour | aovBit(Aov::Shadow);
             std::uint8_t mask = 0;
             if (protections.shadowStencil) mask |= kStencilAcceptOnceBit;
             if (protections.receiverStencil) mask |= kStencilReceiverMask;
@@ -542,7 +531,7 @@ struct Rasterizer::Impl {
             RenderState reset = inside;
             reset.depthStencil.DepthBufferFunction = CompareFunction::Always;
             reset.farDepth = true;
-            reset.writeMask = kWriteColour | (kWriteAllAovs & ~aovBit(kAovMirror));
+            reset.writeMask = kWriteColour | (kWriteAllAovs & ~aovBit(Aov::Mirror));
             applyRenderState(reset);
             DrawParams d = direct;
             d.constantColour = true;
@@ -566,7 +555,7 @@ struct Rasterizer::Impl {
         mirrored.depthStencil.StencilPass = StencilOperation::Replace;
         mirrored.cull = protections.cullFlip ? Cull::BackCwFront : Cull::BackCcwFront;
         mirrored.clipMirror = protections.clipPlane;
-        mirrored.writeMask = kWriteColour | (kWriteAllAovs & ~aovBit(kAovMirror));
+        mirrored.writeMask = kWriteColour | (kWriteAllAovs & ~aovBit(Aov::Mirror));
         applyRenderState(mirrored);
         DrawParams d;
         d.clipFromWorld = projection * view * reflect;
@@ -615,8 +604,8 @@ struct Rasterizer::Impl {
         clear.colour[1] = scene.background.g;
         clear.colour[2] = scene.background.b;
         clear.colour[3] = 1.0f;
-        clear.channels.assign(kAovCount, 0.0f);
-        clear.channels[kAovZ] = kInfinity;
+        for (int a = 0; a < aov::kSharedAovCount; ++a)
+            clear.channels.push_back(aov::fillValue(Aov(a)));
         detail::clearTargets(clear);
         checkGlError("clearing the framebuffer");
 
@@ -647,14 +636,11 @@ struct Rasterizer::Impl {
                 for (int k = 0; k < 3; ++k) sum[p * 3 + k] += colour[p * 4 + k];
             if (s == 0) readAovs(image);
         }
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                const std::size_t gl = std::size_t(h - 1 - y) * w + x;
-                for (int k = 0; k < 3; ++k)
-                    image.at(std::size_t(k), x, y) =
-                        float(sum[gl * 3 + k] / double(offsets.size()));
-                image.at(3, x, y) = 1.0f;
-            }
+        detail::forEachPixelFlipped(w, h, [&](int x, int y, std::size_t gl) {
+            for (int k = 0; k < 3; ++k)
+                image.at(std::size_t(k), x, y) = float(sum[gl * 3 + k] / double(offsets.size()));
+            image.at(3, x, y) = 1.0f;
+        });
         writeMetadata(image, c, offsets);
         config = nullptr;
         return image;
@@ -662,18 +648,16 @@ struct Rasterizer::Impl {
 
     void readAovs(Image& image) {
         const int w = framebuffer.width(), h = framebuffer.height();
-        for (int a = 0; a < kAovCount; ++a) {
-            const std::vector<float> data = framebuffer.readChannel(1 + a);
-            const std::size_t c = image.addChannel(kAovChannels[std::size_t(a)]);
-            for (int y = 0; y < h; ++y)
-                for (int x = 0; x < w; ++x)
-                    image.at(c, x, y) = data[std::size_t(h - 1 - y) * w + x];
+        for (int a = 0; a < aov::kSharedAovCount; ++a) {
+            const std::vector<float> data = framebuffer.readChannel(attachmentOf(Aov(a)));
+            const std::size_t c = image.addChannel(aov::channelName(Aov(a)));
+            detail::forEachPixelFlipped(
+                w, h, [&](int x, int y, std::size_t gl) { image.at(c, x, y) = data[gl]; });
         }
         const std::vector<std::uint8_t> stencil = framebuffer.readStencil();
         const std::size_t c = image.addChannel(aov::kStencil);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                image.at(c, x, y) = float(stencil[std::size_t(h - 1 - y) * w + x]);
+        detail::forEachPixelFlipped(
+            w, h, [&](int x, int y, std::size_t gl) { image.at(c, x, y) = float(stencil[gl]); });
     }
 
     void writeMetadata(Image& image, const RasterConfig& c, const std::vector<glm::vec2>& offsets) {

@@ -1,10 +1,11 @@
 # raster tests: the DepthStencilState truth table, the protections' artifacts, the drivers, the
-# shaders' injected constants, the variant's name, the CLI.
+# shaders' injected constants, the variant's name, the row order, the CLI.
 stencilref_add_test(raster
     depth_stencil_test.cpp
     protections_test.cpp
     raster_cli_test.cpp
     raster_test.cpp
+    row_order_test.cpp
     shaders_test.cpp
 )
 target_link_libraries(raster_test PRIVATE stencilref::raster nlohmann_json::nlohmann_json)
