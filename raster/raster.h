@@ -107,6 +107,10 @@ struct GlInfo {
     std::string llvmVersion;  ///< parsed from GL_RENDERER, empty for softpipe
 };
 
+namespace detail {
+class FrameRenderer;
+}  // namespace detail
+
 /// A GL context with a scene uploaded, reusable for many frames (the bench). The scene must
 /// outlive the Rasterizer. Not thread-safe; one Rasterizer per thread at a time (OSMesa's
 /// current context is per thread). Throws stencilref::Error when the context cannot be created,
@@ -130,8 +134,8 @@ public:
     const GlInfo& glInfo() const;
 
 private:
-    struct Impl;
-    std::unique_ptr<Impl> m_impl;
+    std::unique_ptr<detail::FrameRenderer> m_renderer;
+    std::vector<PassTiming> m_timings;  ///< of the last render()
 };
 
 /// Renders `scene` once with a fresh Rasterizer.
