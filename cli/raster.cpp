@@ -111,10 +111,6 @@ Command addRasterCommand(CLI::App& app) {
                     j["glRenderer"] = rasterizer.glInfo().renderer;
                     j["glVersion"] = rasterizer.glInfo().version;
                     j["metadata"] = image.metadata();
-                    nlohmann::json passes = nlohmann::json::array();
-                    for (const raster::PassTiming& t : rasterizer.passTimings())
-                        passes.push_back({{"name", t.name}, {"ms", t.ms}});
-                    j["passes"] = passes;
                     writeTextOutput(o->json, j.dump(2) + "\n");
                 }
                 return 0;

@@ -17,6 +17,7 @@ add_custom_command(
     VERBATIM)
 
 add_library(stencilref_raster
+    bench.cpp
     depth_stencil.cpp
     gl_context.cpp
     gpu_scene.cpp

@@ -87,16 +87,6 @@ struct RasterConfig {
     int threads = 0;
     /// When not empty: colour and stencil PNGs after every pass, for debugging the technique.
     std::filesystem::path dumpPassesDir;
-    /// Waits for the GPU after each pass so that PassTiming is meaningful (the bench).
-    bool measurePasses = false;
-    /// Only the plain scene pass: no mirrors, no shadows (the bench's baseline).
-    bool scenePassOnly = false;
-};
-
-/// The time of one pass of the last frame, in milliseconds (summed over the samples).
-struct PassTiming {
-    std::string name;
-    double ms = 0.0;
 };
 
 /// What the GL context reports about itself.
@@ -128,14 +118,11 @@ public:
     /// EXR metadata of DESIGN.md. Row 0 is the top.
     Image render(const RasterConfig& config);
 
-    /// The passes of the last render(), in order, with their times.
-    const std::vector<PassTiming>& passTimings() const;
     /// The context's renderer and version strings.
     const GlInfo& glInfo() const;
 
 private:
     std::unique_ptr<detail::FrameRenderer> m_renderer;
-    std::vector<PassTiming> m_timings;  ///< of the last render()
 };
 
 /// Renders `scene` once with a fresh Rasterizer.

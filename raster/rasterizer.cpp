@@ -1,11 +1,8 @@
 // The Rasterizer: the scene uploaded once, then per frame the samples drawn by the
 // passes (raster/passes.cpp), averaged, the AOVs read back from the centre sample, the metadata.
 
-#include <algorithm>
-#include <chrono>
 #include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -150,51 +147,12 @@ void FrameRenderer::writeMetadata(Image& image, const RasterConfig& config,
 
 }  // namespace detail
 
-namespace {
-
-/// Sums each pass's time over the samples, in the order the passes first ran; waits for the GPU
-/// after each pass when `finish` (llvmpipe draws asynchronously).
-class PassTimer : public detail::PassHooks {
-public:
-    explicit PassTimer(bool finish) : m_finish(finish) {}
-
-    void beginPass() override { m_start = Clock::now(); }
-
-    void endPass(const std::string& name) override {
-        if (m_finish) glFinish();
-        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - m_start).count();
-        auto it = std::find_if(m_timings.begin(), m_timings.end(),
-                               [&](const PassTiming& t) { return t.name == name; });
-        if (it == m_timings.end())
-            m_timings.push_back({name, ms});
-        else
-            it->ms += ms;
-    }
-
-    std::vector<PassTiming> takeTimings() { return std::move(m_timings); }
-
-private:
-    using Clock = std::chrono::steady_clock;
-    bool m_finish;
-    Clock::time_point m_start;
-    std::vector<PassTiming> m_timings;
-};
-
-}  // namespace
-
 Rasterizer::Rasterizer(const scenes::Scene& scene, int threads)
     : m_renderer(std::make_unique<detail::FrameRenderer>(scene, threads)) {}
 
 Rasterizer::~Rasterizer() = default;
 
-Image Rasterizer::render(const RasterConfig& config) {
-    PassTimer timer(config.measurePasses);
-    Image image = m_renderer->render(config, &timer, config.scenePassOnly);
-    m_timings = timer.takeTimings();
-    return image;
-}
-
-const std::vector<PassTiming>& Rasterizer::passTimings() const { return m_timings; }
+Image Rasterizer::render(const RasterConfig& config) { return m_renderer->render(config); }
 
 const GlInfo& Rasterizer::glInfo() const { return m_renderer->glInfo(); }
 
