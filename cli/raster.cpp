@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "raster/raster.h"
+#include "scenes/limits.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::cli {
@@ -58,7 +59,7 @@ Command addRasterCommand(CLI::App& app) {
     sub->add_option("--spp", o->spp,
                     "Samples per pixel (the same sub-pixel offsets as `trace`, averaged; AOVs from "
                     "the centre sample)")
-        ->check(CLI::Range(1, 4096))
+        ->check(CLI::Range(1, scenes::kMaxSpp))
         ->capture_default_str();
     sub->add_option("--threads", o->threads,
                     "llvmpipe threads (sets LP_NUM_THREADS before the context); 0 = one per core")

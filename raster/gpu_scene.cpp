@@ -49,13 +49,15 @@ void GpuScene::useProgram() const { glUseProgram(m_program.id()); }
 void GpuScene::uploadMeshes() {
     for (const scenes::Object& object : m_scene.objects) {
         const scenes::Mesh& mesh = object.mesh;
+        STENCILREF_CHECK_EQ(mesh.normals.size(), mesh.vertexCount());
+        STENCILREF_CHECK_EQ(mesh.uvs.size(), mesh.vertexCount());
         // Interleaved position, normal, uv: the attribute layout draw() sets.
         std::vector<float> vertices;
         vertices.reserve(mesh.vertexCount() * 8);
         for (std::size_t v = 0; v < mesh.vertexCount(); ++v) {
             const glm::vec3 p = mesh.positions[v];
-            const glm::vec3 n = v < mesh.normals.size() ? mesh.normals[v] : glm::vec3(0, 1, 0);
-            const glm::vec2 t = v < mesh.uvs.size() ? mesh.uvs[v] : glm::vec2(0.0f);
+            const glm::vec3 n = mesh.normals[v];
+            const glm::vec2 t = mesh.uvs[v];
             vertices.insert(vertices.end(), {p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y});
         }
         Mesh gpu;
@@ -102,6 +104,7 @@ void GpuScene::uploadTextures() {
 }
 
 void GpuScene::setSceneUniforms() {
+    STENCILREF_CHECK_LE(m_scene.lights.size(), std::size_t(kMaxLights));
     glUniform1i(m_uniforms.texture, 0);
     glUniform3fv(m_uniforms.ambient, 1, glm::value_ptr(m_scene.ambient));
     std::vector<glm::vec4> vectors;
@@ -127,14 +130,11 @@ void GpuScene::draw(std::size_t object, const DrawParams& d) const {
     glUniform4fv(m_uniforms.color, 1, glm::value_ptr(d.colour));
     glUniform1f(m_uniforms.z, d.z);
     glUniform1fv(m_uniforms.aov, GLsizei(d.aov.size()), d.aov.data());
-    const std::size_t material =
-        std::size_t(m_scene.objects[object].material) < m_scene.materials.size()
-            ? std::size_t(m_scene.objects[object].material)
-            : 0;
-    const glm::vec3 albedo =
-        material < m_scene.materials.size() ? m_scene.materials[material].albedo : glm::vec3(0.8f);
-    glUniform3fv(m_uniforms.albedo, 1, glm::value_ptr(albedo));
-    const GLuint texture = material < m_textures.size() ? m_textures[material] : 0;
+    // validateScene guarantees the index; the check states it where it is relied on.
+    const std::size_t material = std::size_t(m_scene.objects[object].material);
+    STENCILREF_CHECK_LT(material, m_scene.materials.size());
+    glUniform3fv(m_uniforms.albedo, 1, glm::value_ptr(m_scene.materials[material].albedo));
+    const GLuint texture = m_textures[material];
     glUniform1i(m_uniforms.textured, texture ? 1 : 0);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, texture);

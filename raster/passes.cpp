@@ -117,11 +117,10 @@ void StencilPasses::drawScene() {
 // mirrorId 0 for the direct view, else the reflection about mirror `mirrorId`'s plane.
 void StencilPasses::drawShadows(const glm::mat4& reflect, int mirrorId,
                                 const glm::vec4& mirrorPlane, const std::string& name) {
-    if (!m_scene.shadow || m_scene.shadow->light < 0 ||
-        std::size_t(m_scene.shadow->light) >= m_scene.lights.size())
-        return;
+    if (!m_scene.shadow) return;
     const Protections& protections = m_frame->protections;
     const std::size_t lightIndex = std::size_t(m_scene.shadow->light);
+    STENCILREF_CHECK_LT(lightIndex, m_scene.lights.size());  // validateScene's guarantee
     beginPass();
     const glm::vec4 light = m_scene.lights[lightIndex].homogeneous();
     const float alpha = m_scene.shadow->alpha;

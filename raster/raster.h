@@ -81,7 +81,7 @@ std::string variantName(const Protections& protections);
 struct RasterConfig {
     /// Which protections are on; the variant's name is derived from them (variantName).
     Protections protections;
-    int spp = 1;  ///< samples per pixel (scenes::sampleOffsets), >= 1
+    int spp = 1;  ///< samples per pixel (scenes::sampleOffsets), 1..scenes::kMaxSpp
     /// llvmpipe threads (LP_NUM_THREADS), 0 = Mesa's default (one per core). Mesa reads it once
     /// per process, when the first context is created: later values have no effect.
     int threads = 0;
@@ -101,21 +101,23 @@ namespace detail {
 class FrameRenderer;
 }  // namespace detail
 
-/// A GL context with a scene uploaded, reusable for many frames (the bench). The scene must
-/// outlive the Rasterizer. Not thread-safe; one Rasterizer per thread at a time (OSMesa's
-/// current context is per thread). Throws stencilref::Error when the context cannot be created,
-/// the scene does not fit the stencil table, or GL reports an error.
+/// A GL context with a scene uploaded, reusable for many frames. The scene must outlive the
+/// Rasterizer. Not thread-safe; one Rasterizer per thread at a time (OSMesa's current context is
+/// per thread). Throws stencilref::Error when the scene is invalid (scenes::validateScene) or
+/// does not fit the stencil table or the shader, when the context cannot be created, or when GL
+/// reports an error.
 class Rasterizer {
 public:
-    /// Creates the OSMesa context (setting LP_NUM_THREADS first when threads > 0) and uploads
-    /// the meshes and textures.
+    /// Validates the scene, creates the OSMesa context (setting LP_NUM_THREADS first when
+    /// threads > 0) and uploads the meshes and textures.
     explicit Rasterizer(const scenes::Scene& scene, int threads = 0);
     ~Rasterizer();
     Rasterizer(const Rasterizer&) = delete;
     Rasterizer& operator=(const Rasterizer&) = delete;
 
     /// Renders one frame: colour (linear, A = 1), the AOV channels of core/aov.h and the
-    /// EXR metadata of DESIGN.md. Row 0 is the top.
+    /// EXR metadata of DESIGN.md. Row 0 is the top. Throws stencilref::Error for a config out of
+    /// scenes::checkRenderLimits' ranges.
     Image render(const RasterConfig& config);
 
     /// The context's renderer and version strings.

@@ -1,4 +1,4 @@
-// The Rasterizer: the scene uploaded once, then per frame the samples drawn by the
+// The Rasterizer: the scene checked and uploaded once, then per frame the samples drawn by the
 // passes (raster/passes.cpp), averaged, the AOVs read back from the centre sample, the metadata.
 
 #include <optional>
@@ -15,15 +15,18 @@
 #include "raster/detail/render_state.h"
 #include "raster/detail/row_order.h"
 #include "raster/raster.h"
+#include "scenes/limits.h"
 
 namespace stencilref::raster {
 namespace detail {
 namespace {
 
-/// Checks that the scene fits the stencil table and the shader, and gives each mirror and
-/// receiver its stencil id.
-StencilIds allocateStencilIds(const scenes::Scene& scene) {
+/// Validates the scene once (everything after trusts it), checks that it fits the stencil
+/// table and the shader, and gives each mirror and receiver its stencil id.
+StencilIds checkScene(const scenes::Scene& scene, int threads) {
     const std::string name = scene.path.empty() ? std::string("scene") : scene.path.string();
+    scenes::validateScene(scene, name);
+    scenes::checkRenderLimits({.spp = 1, .maxDepth = 1, .threads = threads});
     StencilIds ids;
     int mirrors = 0, receivers = 0;
     ids.mirror.assign(scene.objects.size(), 0);
@@ -61,7 +64,7 @@ glm::mat4 jitteredProjection(const scenes::Camera& camera, glm::vec2 offset) {
 
 FrameRenderer::FrameRenderer(const scenes::Scene& scene, int threads)
     : m_scene(scene),
-      m_ids(allocateStencilIds(scene)),
+      m_ids(checkScene(scene, threads)),
       m_context(threads),
       m_gpu(scene),
       m_framebuffer(scene.camera.width, scene.camera.height, aov::kSharedAovCount),
@@ -70,8 +73,7 @@ FrameRenderer::FrameRenderer(const scenes::Scene& scene, int threads)
 FrameRenderer::~FrameRenderer() { m_context.makeCurrent(); }
 
 Image FrameRenderer::render(const RasterConfig& config, PassHooks* hooks, bool scenePassOnly) {
-    if (config.spp < 1)
-        throw Error("raster", fmt::format("--spp must be >= 1, got {}", config.spp));
+    scenes::checkRenderLimits({.spp = config.spp, .maxDepth = 1, .threads = config.threads});
     m_context.makeCurrent();
     m_gpu.useProgram();
     std::optional<PassDumper> dumper;

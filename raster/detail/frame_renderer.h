@@ -38,7 +38,7 @@ private:
                        std::span<const glm::vec2> offsets) const;
 
     const scenes::Scene& m_scene;
-    StencilIds m_ids;  ///< first: the scene is checked against the stencil table before any GL call
+    StencilIds m_ids;  ///< first: computed while the scene is checked, before any GL call
     GlContext m_context;
     GpuScene m_gpu;
     Framebuffer m_framebuffer;

@@ -40,8 +40,9 @@ struct DrawParams {
 class GpuScene {
 public:
     /// Compiles the surface program, uploads every object's mesh and every material's texture
-    /// and sets the uniforms fixed for the scene (ambient, lights). The scene must have at most
-    /// kMaxLights lights. Throws stencilref::Error when GL fails.
+    /// and sets the uniforms fixed for the scene (ambient, lights). The scene must be valid
+    /// (scenes::validateScene) with at most kMaxLights lights. Throws stencilref::Error when GL
+    /// fails.
     explicit GpuScene(const scenes::Scene& scene);
     ~GpuScene();
     GpuScene(const GpuScene&) = delete;

@@ -1,5 +1,5 @@
 // `stencilref raster` and `stencilref bench raster` as a user meets them: the variant's name,
-// the bench's JSON.
+// the limits of the flags, the bench's JSON.
 
 #include <cctype>
 #include <string>
@@ -40,6 +40,14 @@ TEST(RasterCli, TheVariantIsNamedAfterTheProtectionsOff) {
     const nlohmann::json more = rasterJson("--variant naive --no-clip-plane");
     EXPECT_EQ(more["metadata"]["variant"],
               "no-mirror-stencil,no-clip-plane,no-shadow-stencil,no-receiver-stencil");
+}
+
+TEST(RasterCli, SamplesPerPixelOutsideOneTo4096AreAUsageError) {
+    for (const char* spp : {"0", "4097"}) {
+        const CliRun r = runCli("raster " + kDemo + " -o " + scratch("spp.exr") + " --spp " + spp);
+        EXPECT_EQ(r.status, 2) << r.out;
+        EXPECT_NE(r.out.find("--spp"), std::string::npos) << r.out;
+    }
 }
 
 /// Every key of `j`, at any depth, starts with a lower-case letter and has no '.', '-' or '_'.

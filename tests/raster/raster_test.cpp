@@ -616,11 +616,34 @@ TEST(Errors, TooManyMirrorsForTheStencilTable) {
     }
 }
 
-TEST(Errors, ASampleCountBelowOneIsRefused) {
+TEST(Errors, ASampleCountBelowOneIsRefusedNamingTheSettingNotAFlag) {
     const Scene scene = makeBaseScene(8, 8);
     RasterConfig config;
     config.spp = 0;
-    EXPECT_THROW((void)rasterize(scene, config), Error);
+    try {
+        (void)rasterize(scene, config);
+        FAIL() << "expected an error";
+    } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("samples per pixel"), std::string::npos) << what;
+        EXPECT_EQ(what.find("--"), std::string::npos) << what;
+    }
+}
+
+TEST(Errors, ASceneBuiltInCodeIsValidatedWhenTheRasterizerIsMade) {
+    Scene badMaterial = makeBaseScene(16, 16);
+    addObject(badMaterial, "box", scenes::makeBox({1, 1, 1}), 9);  // 4 materials
+    scenes::finishObject(badMaterial.objects[0], "test-scene", "/objects/0");
+    EXPECT_THROW(Rasterizer{badMaterial}, Error);
+
+    Scene noNormals = makeBaseScene(16, 16);
+    addObject(noNormals, "box", scenes::makeBox({1, 1, 1}), 1).mesh.normals.clear();
+    scenes::finishObject(noNormals.objects[0], "test-scene", "/objects/0");
+    EXPECT_THROW(Rasterizer{noNormals}, Error);
+
+    Scene badLight = makeBaseScene(16, 16);
+    badLight.shadow->light = 1;  // one light
+    EXPECT_THROW(Rasterizer{badLight}, Error);
 }
 
 // --- the shader's light arrays ------------------------------------------------------------------
