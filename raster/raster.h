@@ -1,11 +1,13 @@
 #pragma once
 /// The stencil rasterizer: the lecture's planar mirrors and planar shadows drawn with the stencil
-/// buffer on OSMesa (llvmpipe, or softpipe with GALLIUM_DRIVER=softpipe), OpenGL 3.3 core.
+/// buffer on OSMesa (llvmpipe, or softpipe with GALLIUM_DRIVER=softpipe), OpenGL 3.3 core. Each
+/// protection of the technique can be turned off, to show the artifact it prevents
+/// (docs/technique.md explains the passes and the protections).
 ///
-/// Conventions (DESIGN.md, "The contract between the two renderers"): linear RGB, row 0 of every
-/// returned image is the TOP row, pixel (x, y) samples the image point (x + ox, y + oy) for the
-/// offsets of scenes::sampleOffsets(spp). The scene's meshes are world space, so W = I and the
-/// lecture's World * Reflect * View * Projection is P * V * R here (column vectors).
+/// Conventions (docs/architecture.md, "What both renderers implement"): linear RGB, row 0 of
+/// every returned image is the TOP row, pixel (x, y) samples the image point (x + ox, y + oy) for
+/// the offsets of scenes::sampleOffsets(spp). The scene's meshes are world space, so W = I and
+/// the lecture's World * Reflect * View * Projection is P * V * R here (column vectors).
 ///
 /// The 8 stencil bits (one table, see kStencil* below):
 ///   bits 0..2  mirror id      1..7  the mirror whose reflection this pixel shows (0: none)
@@ -29,17 +31,19 @@ namespace stencilref::raster {
 inline constexpr std::uint8_t kStencilMirrorMask = 0x07;
 /// Mask of the receiver-id bits (the id is shifted left by kStencilReceiverShift).
 inline constexpr std::uint8_t kStencilReceiverMask = 0x78;
+/// Where the receiver id starts in the stencil value.
 inline constexpr int kStencilReceiverShift = 3;
 /// The accept-once bit of the shadow passes.
 inline constexpr std::uint8_t kStencilAcceptOnceBit = 0x80;
-/// The most mirrors and receivers the stencil table holds.
+/// The most mirrors the stencil table holds (3 bits of ids).
 inline constexpr int kMaxMirrors = 7;
+/// The most shadow receivers the stencil table holds (4 bits of ids).
 inline constexpr int kMaxReceivers = 15;
-/// The most lights the shader takes.
+/// The most lights the shader takes (its light arrays are this long).
 inline constexpr int kMaxLights = 16;
 
-/// One switch per protection of DESIGN.md's table; true = the protection is on. The default is
-/// the technique complete, the `stencil` variant.
+/// One switch per protection of the technique (docs/technique.md, "The protections"); true = the
+/// protection is on. The default is the technique complete, the `stencil` variant.
 struct Protections {
     bool mirrorStencil = true;    ///< off: the reflection is painted outside the mirror
     bool clipPlane = true;        ///< off: what is behind the mirror appears in it
@@ -59,8 +63,8 @@ struct Protections {
     bool operator==(const Protections&) const = default;
 };
 
-/// One row of DESIGN.md's protection table: the toggle that turns it off, what the user sees
-/// without it, and its switch in Protections. The CLI's flags, the naive variant and the
+/// One row of the protection table: the toggle that turns the protection off, what the user
+/// sees without it, and its switch in Protections. The CLI's flags, the naive variant and the
 /// metadata all come from here.
 struct ProtectionInfo {
     const char* toggle;       ///< "no-mirror-stencil", ...
@@ -69,7 +73,7 @@ struct ProtectionInfo {
     bool offInNaive;          ///< one of the three stencil protections the naive variant lacks
 };
 
-/// The seven protections in the order of DESIGN.md's table.
+/// The seven protections, in the order of docs/technique.md's table.
 std::span<const ProtectionInfo> protectionTable();
 
 /// The name of the variant `protections` make: "stencil" when none is off, "naive" when exactly
@@ -82,8 +86,9 @@ struct RasterConfig {
     /// Which protections are on; the variant's name is derived from them (variantName).
     Protections protections;
     int spp = 1;  ///< samples per pixel (scenes::sampleOffsets), 1..scenes::kMaxSpp
-    /// llvmpipe threads (LP_NUM_THREADS), 0 = Mesa's default (one per core). Mesa reads it once
-    /// per process, when the first context is created: later values have no effect.
+    /// llvmpipe threads (LP_NUM_THREADS), 0 = Mesa's default (one per core); used by rasterize().
+    /// Mesa reads it once per process, when the first context is created: later values have no
+    /// effect.
     int threads = 0;
     /// When not empty: colour and stencil PNGs after every pass, for debugging the technique.
     std::filesystem::path dumpPassesDir;
@@ -115,8 +120,8 @@ public:
     Rasterizer(const Rasterizer&) = delete;
     Rasterizer& operator=(const Rasterizer&) = delete;
 
-    /// Renders one frame: colour (linear, A = 1), the AOV channels of core/aov.h and the
-    /// EXR metadata of DESIGN.md. Row 0 is the top. Throws stencilref::Error for a config out of
+    /// Renders one frame: colour (linear, A = 1), the AOV channels of core/aov.h and the EXR
+    /// metadata of docs/aov.md. Row 0 is the top. Throws stencilref::Error for a config out of
     /// scenes::checkRenderLimits' ranges.
     Image render(const RasterConfig& config);
 
@@ -127,7 +132,7 @@ private:
     std::unique_ptr<detail::FrameRenderer> m_renderer;
 };
 
-/// Renders `scene` once with a fresh Rasterizer.
+/// Renders `scene` once with a fresh Rasterizer of config.threads threads.
 Image rasterize(const scenes::Scene& scene, const RasterConfig& config);
 
 }  // namespace stencilref::raster

@@ -1,6 +1,6 @@
 // The stencil rasterizer: each protection shows its artifact only when toggled off, shadows and
-// mirrors come out as DESIGN.md's contract says, llvmpipe and softpipe agree. Scenes are built in
-// code and kept small (the suite also runs under ASan + UBSan).
+// mirrors come out as docs/architecture.md's contract says, llvmpipe and softpipe agree. Scenes are
+// built in code and kept small (the suite also runs under ASan + UBSan).
 
 #include <unistd.h>
 
