@@ -17,7 +17,7 @@ namespace stencilref::raster {
 /// The time of one pass of a timed frame, in milliseconds, summed over the frame's samples.
 struct PassTiming {
     std::string name;  ///< "scene", "shadow", "mirror1.mark", ...
-    double ms = 0.0;
+    double ms = 0.0;   ///< wall time, the GPU waited for
 };
 
 /// What a timed frame draws besides what its RasterConfig says.
@@ -28,8 +28,8 @@ struct BenchOptions {
 
 /// One timed frame: the image Rasterizer::render would return, and the passes in order.
 struct TimedFrame {
-    Image image;
-    std::vector<PassTiming> passes;
+    Image image;                     ///< as Rasterizer::render returns it
+    std::vector<PassTiming> passes;  ///< in the order they first ran
 };
 
 /// A Rasterizer whose frames wait for the GPU after every pass (glFinish), so that each pass's
