@@ -102,8 +102,8 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
 int runRaster(const RasterOptions& options) {
     const auto protections = raster::protectionTable();
     raster::RasterConfig config;
-    config.variant = options.variant == "naive" ? raster::Variant::Naive : raster::Variant::Stencil;
-    config.protections = raster::Protections::forVariant(config.variant);
+    config.protections =
+        options.variant == "naive" ? raster::Protections::naive() : raster::Protections{};
     for (std::size_t k = 0; k < options.off.size(); ++k)
         if (options.off[k]) config.protections.*(protections[k].flag) = false;
     config.spp = options.spp;
@@ -119,12 +119,10 @@ int runRaster(const RasterOptions& options) {
     writeImage(image, options.output);
     if (!options.png.empty()) writeImage(image, options.png);
 
-    std::string toggles;
-    for (const std::string& t : config.protections.disabledNames()) toggles += " --" + t;
     if (options.json != "-")
-        fmt::print("raster: {} -> {} ({}x{}, {}{}, spp {}, {:.0f} ms, {})\n", options.scene,
+        fmt::print("raster: {} -> {} ({}x{}, {}, spp {}, {:.0f} ms, {})\n", options.scene,
                    options.output, image.width(), image.height(),
-                   raster::variantName(config.variant), toggles, config.spp, ms,
+                   raster::variantName(config.protections), config.spp, ms,
                    rasterizer.glInfo().renderer);
     if (!options.json.empty()) {
         RasterResult r;
@@ -133,7 +131,7 @@ int runRaster(const RasterOptions& options) {
         if (!options.png.empty()) r.png = options.png;
         r.width = image.width();
         r.height = image.height();
-        r.variant = raster::variantName(config.variant);
+        r.variant = raster::variantName(config.protections);
         r.toggles = config.protections.disabledNames();
         r.spp = config.spp;
         r.ms = ms;

@@ -1,11 +1,13 @@
 #pragma once
 /// The stencil rasterizer: the lecture's planar mirrors and planar shadows drawn with the stencil
-/// buffer on OSMesa (llvmpipe, or softpipe with GALLIUM_DRIVER=softpipe), OpenGL 3.3 core.
+/// buffer on OSMesa (llvmpipe, or softpipe with GALLIUM_DRIVER=softpipe), OpenGL 3.3 core. Each
+/// protection of the technique can be turned off, to show the artifact it prevents
+/// (docs/technique.md explains the passes and the protections).
 ///
-/// Conventions (docs/architecture.md, "What both renderers implement"): linear RGB, row 0 of every
-/// returned image is the TOP row, pixel (x, y) samples the image point (x + ox, y + oy) for the
-/// offsets of scenes::sampleOffsets(spp). The scene's meshes are world space, so W = I and the
-/// lecture's World * Reflect * View * Projection is P * V * R here (column vectors).
+/// Conventions (docs/architecture.md, "What both renderers implement"): linear RGB, row 0 of
+/// every returned image is the TOP row, pixel (x, y) samples the image point (x + ox, y + oy) for
+/// the offsets of scenes::sampleOffsets(spp). The scene's meshes are world space, so W = I and
+/// the lecture's World * Reflect * View * Projection is P * V * R here (column vectors).
 ///
 /// The 8 stencil bits (one table, see kStencil* below):
 ///   bits 0..2  mirror id      1..7  the mirror whose reflection this pixel shows (0: none)
@@ -29,20 +31,19 @@ namespace stencilref::raster {
 inline constexpr std::uint8_t kStencilMirrorMask = 0x07;
 /// Mask of the receiver-id bits (the id is shifted left by kStencilReceiverShift).
 inline constexpr std::uint8_t kStencilReceiverMask = 0x78;
+/// Where the receiver id starts in the stencil value.
 inline constexpr int kStencilReceiverShift = 3;
 /// The accept-once bit of the shadow passes.
 inline constexpr std::uint8_t kStencilAcceptOnceBit = 0x80;
-/// The most mirrors and receivers the stencil table holds.
+/// The most mirrors the stencil table holds (3 bits of ids).
 inline constexpr int kMaxMirrors = 7;
+/// The most shadow receivers the stencil table holds (4 bits of ids).
 inline constexpr int kMaxReceivers = 15;
-/// The most lights the shader takes.
+/// The most lights the shader takes (its light arrays are this long).
 inline constexpr int kMaxLights = 16;
 
-/// `stencil`: the technique complete; `naive`: the three stencil protections (mirror mask,
-/// accept-once shadow stencil, receiver confinement) off, everything else kept.
-enum class Variant { Stencil, Naive };
-
-/// One switch per protection of the table in docs/architecture.md; true = the protection is on.
+/// One switch per protection of the technique (docs/technique.md, "The protections"); true = the
+/// protection is on. The default is the technique complete, the `stencil` variant.
 struct Protections {
     bool mirrorStencil = true;    ///< off: the reflection is painted outside the mirror
     bool clipPlane = true;        ///< off: what is behind the mirror appears in it
@@ -52,46 +53,45 @@ struct Protections {
     bool receiverStencil = true;  ///< off: shadows hang off the receiver's edge
     bool casterClip = true;       ///< off: caster parts below the receiver plane cast false shadows
 
-    /// The protections a variant starts from (naive: the three stencil protections off).
-    static Protections forVariant(Variant variant);
-    /// The command-line names of the protections that are off ("no-mirror-stencil", ...),
-    /// in the order of protectionTable().
+    /// The `naive` variant: the three stencil protections (mirror mask, accept-once shadow
+    /// stencil, receiver confinement) off, everything else on.
+    static Protections naive();
+    /// The toggles of the protections that are off ("no-mirror-stencil", ...), in table order.
     std::vector<std::string> disabledNames() const;
+
+    /// Equal when every switch is.
+    bool operator==(const Protections&) const = default;
 };
 
-/// One row of the protection table (docs/architecture.md): the toggle that turns it off, what
-/// the user sees without it, and its switch in Protections. The CLI's flags and the metadata
-/// come from here.
+/// One row of the protection table: the toggle that turns the protection off, what the user
+/// sees without it, and its switch in Protections. The CLI's flags, the naive variant and the
+/// metadata all come from here.
 struct ProtectionInfo {
     const char* toggle;       ///< "no-mirror-stencil", ...
-    const char* withoutIt;    ///< the artifact, for --help
+    const char* withoutIt;    ///< the artifact, a sentence for --help
     bool Protections::*flag;  ///< &Protections::mirrorStencil, ...
-    bool stencil;             ///< one of the three stencil protections `naive` turns off
+    bool offInNaive;          ///< one of the three stencil protections the naive variant lacks
 };
 
-/// The seven protections, in the order of the table in docs/architecture.md.
+/// The seven protections, in the order of docs/technique.md's table.
 std::span<const ProtectionInfo> protectionTable();
+
+/// The name of the variant `protections` make: "stencil" when none is off, "naive" when exactly
+/// the three of Protections::naive() are off, else the toggles of those off joined by commas
+/// ("no-clip-plane", "no-mirror-stencil,no-cull-flip").
+std::string variantName(const Protections& protections);
 
 /// How to rasterize a frame.
 struct RasterConfig {
-    Variant variant = Variant::Stencil;
-    Protections protections;  ///< usually Protections::forVariant(variant) plus toggles
-    int spp = 1;              ///< samples per pixel (scenes::sampleOffsets), >= 1
-    /// llvmpipe threads (LP_NUM_THREADS), 0 = Mesa's default (one per core). Mesa reads it once
-    /// per process, when the first context is created: later values have no effect.
+    /// Which protections are on; the variant's name is derived from them (variantName).
+    Protections protections;
+    int spp = 1;  ///< samples per pixel (scenes::sampleOffsets), 1..scenes::kMaxSpp
+    /// llvmpipe threads (LP_NUM_THREADS), 0 = Mesa's default (one per core); used by rasterize().
+    /// Mesa reads it once per process, when the first context is created: later values have no
+    /// effect.
     int threads = 0;
     /// When not empty: colour and stencil PNGs after every pass, for debugging the technique.
     std::filesystem::path dumpPassesDir;
-    /// Waits for the GPU after each pass so that PassTiming is meaningful (the bench).
-    bool measurePasses = false;
-    /// Only the plain scene pass: no mirrors, no shadows (the bench's baseline).
-    bool scenePassOnly = false;
-};
-
-/// The time of one pass of the last frame, in milliseconds (summed over the samples).
-struct PassTiming {
-    std::string name;
-    double ms = 0.0;
 };
 
 /// What the GL context reports about itself.
@@ -102,37 +102,37 @@ struct GlInfo {
     std::string llvmVersion;  ///< parsed from GL_RENDERER, empty for softpipe
 };
 
-/// A GL context with a scene uploaded, reusable for many frames (the bench). The scene must
-/// outlive the Rasterizer. Not thread-safe; one Rasterizer per thread at a time (OSMesa's
-/// current context is per thread). Throws stencilref::Error when the context cannot be created,
-/// the scene does not fit the stencil table, or GL reports an error.
+namespace detail {
+class FrameRenderer;
+}  // namespace detail
+
+/// A GL context with a scene uploaded, reusable for many frames. The scene must outlive the
+/// Rasterizer. Not thread-safe; one Rasterizer per thread at a time (OSMesa's current context is
+/// per thread). Throws stencilref::Error when the scene is invalid (scenes::validateScene) or
+/// does not fit the stencil table or the shader, when the context cannot be created, or when GL
+/// reports an error.
 class Rasterizer {
 public:
-    /// Creates the OSMesa context (setting LP_NUM_THREADS first when threads > 0) and uploads
-    /// the meshes and textures.
+    /// Validates the scene, creates the OSMesa context (setting LP_NUM_THREADS first when
+    /// threads > 0) and uploads the meshes and textures.
     explicit Rasterizer(const scenes::Scene& scene, int threads = 0);
     ~Rasterizer();
     Rasterizer(const Rasterizer&) = delete;
     Rasterizer& operator=(const Rasterizer&) = delete;
 
-    /// Renders one frame: colour (linear, A = 1), the AOV channels of core/aov.h and the
-    /// EXR metadata of docs/aov.md. Row 0 is the top.
+    /// Renders one frame: colour (linear, A = 1), the AOV channels of core/aov.h and the EXR
+    /// metadata of docs/aov.md. Row 0 is the top. Throws stencilref::Error for a config out of
+    /// scenes::checkRenderLimits' ranges.
     Image render(const RasterConfig& config);
 
-    /// The passes of the last render(), in order, with their times.
-    const std::vector<PassTiming>& passTimings() const;
     /// The context's renderer and version strings.
     const GlInfo& glInfo() const;
 
 private:
-    struct Impl;
-    std::unique_ptr<Impl> m_impl;
+    std::unique_ptr<detail::FrameRenderer> m_renderer;
 };
 
-/// Renders `scene` once with a fresh Rasterizer.
+/// Renders `scene` once with a fresh Rasterizer of config.threads threads.
 Image rasterize(const scenes::Scene& scene, const RasterConfig& config);
-
-/// "stencil" or "naive".
-const char* variantName(Variant variant);
 
 }  // namespace stencilref::raster

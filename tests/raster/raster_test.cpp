@@ -1,6 +1,6 @@
 // The stencil rasterizer: each protection shows its artifact only when toggled off, shadows and
-// mirrors come out as the contract says, llvmpipe and softpipe agree. Scenes are built in
-// code and kept small (the suite also runs under ASan + UBSan).
+// mirrors come out as docs/architecture.md's contract says, llvmpipe and softpipe agree. Scenes are
+// built in code and kept small (the suite also runs under ASan + UBSan).
 
 #include <unistd.h>
 
@@ -100,10 +100,9 @@ Scene makeLectureDemo(int w = 128, int h = 96) {
     return scene;
 }
 
-RasterConfig configFor(Variant variant) {
+RasterConfig configFor(const Protections& protections) {
     RasterConfig c;
-    c.variant = variant;
-    c.protections = Protections::forVariant(variant);
+    c.protections = protections;
     return c;
 }
 
@@ -187,8 +186,8 @@ TEST(LectureDemo, StencilDrawsReflectionAndShadowWhereTheyBelong) {
 
 TEST(MirrorStencil, NaiveVariantPaintsReflectedPixelsOutsideTheMirror) {
     const Scene scene = makeLectureDemo();
-    const Image stencil = rasterize(scene, configFor(Variant::Stencil));
-    const Image naive = rasterize(scene, configFor(Variant::Naive));
+    const Image stencil = rasterize(scene, configFor(Protections{}));
+    const Image naive = rasterize(scene, configFor(Protections::naive()));
     auto leaked = [](const Image& image) {
         return countPixels(image, [&](int x, int y) {
             return value(image, aov::kMirror, x, y) == 0.0f &&
@@ -197,10 +196,14 @@ TEST(MirrorStencil, NaiveVariantPaintsReflectedPixelsOutsideTheMirror) {
     };
     EXPECT_EQ(leaked(stencil), 0);
     EXPECT_GT(leaked(naive), 50);
+    EXPECT_EQ(naive.metadata().at(aov::kMetaVariant), "naive");
     EXPECT_EQ(naive.metadata().at(aov::kMetaToggles),
               "no-mirror-stencil,no-shadow-stencil,no-receiver-stencil");
-    // The toggle alone leaks the same way.
-    EXPECT_GT(leaked(rasterize(scene, configWithout(&Protections::mirrorStencil))), 50);
+    // The toggle alone leaks the same way, and names the variant.
+    const Image toggled = rasterize(scene, configWithout(&Protections::mirrorStencil));
+    EXPECT_GT(leaked(toggled), 50);
+    EXPECT_EQ(toggled.metadata().at(aov::kMetaVariant), "no-mirror-stencil");
+    EXPECT_EQ(toggled.metadata().at(aov::kMetaToggles), "no-mirror-stencil");
     saveOnFailure("leak", stencil, naive);
 }
 
@@ -613,11 +616,76 @@ TEST(Errors, TooManyMirrorsForTheStencilTable) {
     }
 }
 
-TEST(Errors, ASampleCountBelowOneIsRefused) {
+TEST(Errors, ASampleCountBelowOneIsRefusedNamingTheSettingNotAFlag) {
     const Scene scene = makeBaseScene(8, 8);
     RasterConfig config;
     config.spp = 0;
-    EXPECT_THROW((void)rasterize(scene, config), Error);
+    try {
+        (void)rasterize(scene, config);
+        FAIL() << "expected an error";
+    } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("samples per pixel"), std::string::npos) << what;
+        EXPECT_EQ(what.find("--"), std::string::npos) << what;
+    }
+}
+
+TEST(Errors, ASceneBuiltInCodeIsValidatedWhenTheRasterizerIsMade) {
+    Scene badMaterial = makeBaseScene(16, 16);
+    addObject(badMaterial, "box", scenes::makeBox({1, 1, 1}), 9);  // 4 materials
+    scenes::finishObject(badMaterial.objects[0], "test-scene", "/objects/0");
+    EXPECT_THROW(Rasterizer{badMaterial}, Error);
+
+    Scene noNormals = makeBaseScene(16, 16);
+    addObject(noNormals, "box", scenes::makeBox({1, 1, 1}), 1).mesh.normals.clear();
+    scenes::finishObject(noNormals.objects[0], "test-scene", "/objects/0");
+    EXPECT_THROW(Rasterizer{noNormals}, Error);
+
+    Scene badLight = makeBaseScene(16, 16);
+    badLight.shadow->light = 1;  // one light
+    EXPECT_THROW(Rasterizer{badLight}, Error);
+}
+
+// --- the shader's light arrays ------------------------------------------------------------------
+
+/// A quad facing the camera, filling the image, lit head-on by `lights` directional lights of
+/// colours 0.01, 0.02, ...: each light adds a different amount, so a lost one shows.
+Scene makeManyLightsScene(int lights) {
+    Scene scene = makeBaseScene(16, 12);
+    scene.camera.eye = {0.0f, 0.0f, -3.0f};
+    scene.camera.target = {0.0f, 0.0f, 0.0f};
+    scene.shadow.reset();
+    scene.lights.clear();
+    for (int i = 0; i < lights; ++i)
+        scene.lights.push_back({scenes::LightType::Directional,
+                                glm::vec3(0.0f),
+                                {0.0f, 0.0f, 1.0f},
+                                glm::vec3(0.01f * float(i + 1))});
+    addObject(scene, "wall", scenes::makeQuad({20.0f, 20.0f}), 2,
+              Transform{glm::vec3(1.0f), {0, 180, 0}, {0, 0, 0}});
+    finish(scene);
+    return scene;
+}
+
+TEST(Lights, AllKMaxLightsLightsReachTheShader) {
+    ASSERT_EQ(kMaxLights, 16);
+    const Scene scene = makeManyLightsScene(kMaxLights);
+    const Image image = rasterize(scene, RasterConfig{});
+    // n.l = 1 for every light: c = albedo * (ambient + 0.01 * (1 + 2 + ... + 16)).
+    const glm::vec3 expected = scene.materials[2].albedo * (scene.ambient + glm::vec3(1.36f));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(image.at(std::size_t(k), 8, 6), expected[k], 1e-4f);
+}
+
+TEST(Lights, OneMoreThanKMaxLightsIsRefused) {
+    const Scene scene = makeManyLightsScene(kMaxLights + 1);
+    try {
+        Rasterizer rasterizer(scene);
+        FAIL() << "expected an error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/lights");
+        EXPECT_NE(std::string(e.what()).find("17 lights"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("at most 16"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace
