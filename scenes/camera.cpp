@@ -1,4 +1,4 @@
-// The pinhole camera and the shared sub-pixel sample offsets.
+// The pinhole camera, its rays, the shared sub-pixel sample offsets and the lights' vectors.
 
 #include <cmath>
 
@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "scenes/scenes.h"
+#include "scenes/shading.h"
 
 namespace stencilref::scenes {
 
@@ -22,17 +23,19 @@ glm::mat4 Camera::projection() const {
 }
 
 glm::vec3 Camera::rayDirection(float px, float py) const {
-    // The image plane at distance 1: NDC x in [-1, 1] left to right, y in [-1, 1] bottom to
-    // top, so image row 0 (py = 0) is NDC y = +1.
-    const float tanHalf = std::tan(glm::radians(fovYDeg) * 0.5f);
-    const float aspect = float(width) / float(height);
-    const float ndcX = 2.0f * px / float(width) - 1.0f;
-    const float ndcY = 1.0f - 2.0f * py / float(height);
-    return glm::normalize(forward() + (ndcX * tanHalf * aspect) * right() +
-                          (ndcY * tanHalf) * trueUp());
+    return CameraRays(*this).direction(px, py);
 }
 
 float Camera::viewDepth(const glm::vec3& p) const { return glm::dot(p - eye, forward()); }
+
+CameraRays::CameraRays(const Camera& camera)
+    : m_forward(camera.forward()),
+      m_right(camera.right()),
+      m_up(camera.trueUp()),
+      m_tanHalf(std::tan(glm::radians(camera.fovYDeg) * 0.5f)),
+      m_aspect(float(camera.width) / float(camera.height)),
+      m_width(float(camera.width)),
+      m_height(float(camera.height)) {}
 
 std::vector<glm::vec2> sampleOffsets(int spp) {
     STENCILREF_CHECK_LE(1, spp);
@@ -57,8 +60,8 @@ glm::vec4 Light::homogeneous() const {
 }
 
 glm::vec3 Light::directionTo(const glm::vec3& p) const {
-    if (type == LightType::Point) return glm::normalize(position - p);
-    return -direction;
+    const Vec3Of<float> d = directionToLight(*this, Vec3Of<float>{p.x, p.y, p.z});
+    return {d.x, d.y, d.z};
 }
 
 }  // namespace stencilref::scenes

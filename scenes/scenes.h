@@ -43,9 +43,33 @@ struct Camera {
     glm::mat4 projection() const;
     /// The world-space direction (unit) through image point (px, py) in pixels, (0, 0) the top
     /// left corner of the image, (width, height) the bottom right; pixel centres are at +0.5.
+    /// CameraRays(*this).direction(px, py).
     glm::vec3 rayDirection(float px, float py) const;
     /// Positive view-space depth of world point p: dot(p - eye, forward()).
     float viewDepth(const glm::vec3& p) const;
+};
+
+/// The one definition of a camera ray: a camera's ray directions with its basis computed once,
+/// so that a renderer's inner loop pays no normalisations but the ray's own.
+class CameraRays {
+public:
+    explicit CameraRays(const Camera& camera);
+
+    /// The world-space unit direction through image point (px, py), as Camera::rayDirection.
+    glm::vec3 direction(float px, float py) const {
+        // The image plane at distance 1: NDC x in [-1, 1] left to right, y in [-1, 1] bottom to
+        // top, so image row 0 (py = 0) is NDC y = +1.
+        const float ndcX = 2.0f * px / m_width - 1.0f;
+        const float ndcY = 1.0f - 2.0f * py / m_height;
+        return glm::normalize(m_forward + (ndcX * m_tanHalf * m_aspect) * m_right +
+                              (ndcY * m_tanHalf) * m_up);
+    }
+    /// The camera's unit view direction.
+    const glm::vec3& forward() const { return m_forward; }
+
+private:
+    glm::vec3 m_forward, m_right, m_up;
+    float m_tanHalf, m_aspect, m_width, m_height;
 };
 
 /// The sub-pixel offsets in [0, 1)² used by both renderers for `spp` samples per pixel: one
@@ -65,7 +89,8 @@ struct Light {
     /// The homogeneous light vector of D3DXMatrixShadow: (position, 1) for a point light,
     /// (-direction, 0) for a directional one (pointing towards the light).
     glm::vec4 homogeneous() const;
-    /// Unit vector from world point p towards the light.
+    /// Unit vector from world point p towards the light (scenes::directionToLight, the one
+    /// definition, in scenes/shading.h).
     glm::vec3 directionTo(const glm::vec3& p) const;
 };
 

@@ -3,6 +3,7 @@ stencilref_add_test(scenes
     matrices_test.cpp
     meshes_test.cpp
     parse_test.cpp
+    shading_test.cpp
     texture_test.cpp
 )
 target_link_libraries(scenes_test PRIVATE stencilref::scenes)

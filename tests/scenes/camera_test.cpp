@@ -4,6 +4,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "scenes/scenes.h"
 
@@ -51,6 +52,51 @@ TEST(Camera, RayThroughPixelProjectsBackToThatPixelWithGlMatrices) {
             // GL's clip w is the positive view depth.
             EXPECT_NEAR(clip.w, c.viewDepth(p), 1e-4f);
         }
+}
+
+TEST(CameraRays, DirectionIsThePixelUnprojectedThroughTheInverseGlMatrices) {
+    // Independently of the camera's basis: the pixel's NDC point on the near and on the far
+    // plane, taken back to the world by the double-precision inverse of P·V, spans the ray.
+    const Camera c = testCamera();
+    const glm::dmat4 pv = glm::dmat4(c.projection()) * glm::dmat4(c.view());
+    const glm::dmat4 inverse = glm::inverse(pv);
+    const CameraRays rays(c);
+    for (float px : {0.0f, 0.5f, 37.25f, 199.5f, 200.0f})
+        for (float py : {0.0f, 0.5f, 61.0f, 99.5f, 100.0f}) {
+            const double ndcX = 2.0 * px / c.width - 1.0;
+            const double ndcY = 1.0 - 2.0 * py / c.height;  // row 0 at the top
+            const glm::dvec4 nearPoint = inverse * glm::dvec4(ndcX, ndcY, -1.0, 1.0);
+            const glm::dvec4 farPoint = inverse * glm::dvec4(ndcX, ndcY, 1.0, 1.0);
+            const glm::dvec3 expected = glm::normalize(glm::dvec3(farPoint) / farPoint.w -
+                                                       glm::dvec3(nearPoint) / nearPoint.w);
+            const glm::vec3 got = rays.direction(px, py);
+            EXPECT_NEAR(glm::length(glm::dvec3(got)), 1.0, 1e-6);
+            EXPECT_NEAR(glm::distance(glm::dvec3(got), expected), 0.0, 2e-6) << px << "," << py;
+            // Camera::rayDirection is the same ray, bit for bit.
+            EXPECT_EQ(c.rayDirection(px, py), got) << px << "," << py;
+        }
+    EXPECT_EQ(rays.forward(), c.forward());
+}
+
+TEST(CameraRays, AxisAlignedCameraGivesTheHandComputedDirections) {
+    // Looking down -z from the origin with a 90° field of view: tan(45°) = 1, so the image
+    // plane at distance 1 spans y in [-1, 1] and x in [-aspect, aspect] (here 2).
+    Camera c;
+    c.eye = {0, 0, 0};
+    c.target = {0, 0, -1};
+    c.fovYDeg = 90;
+    c.width = 40;
+    c.height = 20;
+    const CameraRays rays(c);
+    const auto expectDirection = [&](float px, float py, glm::dvec3 unnormalised) {
+        const glm::dvec3 expected = glm::normalize(unnormalised);
+        EXPECT_NEAR(glm::distance(glm::dvec3(rays.direction(px, py)), expected), 0.0, 1e-6)
+            << px << "," << py;
+    };
+    expectDirection(20, 10, {0, 0, -1});   // the centre
+    expectDirection(0, 0, {-2, 1, -1});    // the top left corner
+    expectDirection(40, 20, {2, -1, -1});  // the bottom right corner
+    expectDirection(30, 5, {1, 0.5, -1});
 }
 
 TEST(SampleOffsets, OneSampleIsThePixelCentre) {
