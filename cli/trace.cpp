@@ -13,6 +13,7 @@
 #include "cli/progress.h"
 #include "core/image.h"
 #include "raytrace/raytrace.h"
+#include "scenes/limits.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::cli {
@@ -43,11 +44,11 @@ Command addTraceCommand(CLI::App& app) {
     sub->add_option("--spp", options->config.spp,
                     "Samples per pixel (the offsets both renderers share; AOVs from the centre)")
         ->capture_default_str()
-        ->check(CLI::Range(1, 4096));
+        ->check(CLI::Range(1, scenes::kMaxSpp));
     sub->add_option("--max-depth", options->config.maxDepth,
                     "Mirror reflections per path; when spent a mirror shows its shaded surface")
         ->capture_default_str()
-        ->check(CLI::Range(0, 64));
+        ->check(CLI::Range(0, scenes::kMaxMirrorDepth));
     sub->add_option("--threads", options->config.threads, "Worker threads (0 = all cores)")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);

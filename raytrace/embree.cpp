@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "raytrace/detail/embree.h"
+#include "scenes/limits.h"
 #include "scenes/matrices.h"
 
 namespace stencilref::raytrace {
@@ -220,14 +221,12 @@ float sceneDiagonal(const scenes::Scene& scene) {
 Tracer::Tracer(const scenes::Scene& scene, int threads) : m_impl(std::make_unique<Impl>()) {
     using namespace detail;
     Impl& s = *m_impl;
+    // Validated once here; the tile loop trusts the scene's indices and per-vertex attributes.
+    scenes::validateScene(scene, scene.path.string());
     s.scene = &scene;
     s.epsilon = kEpsilonRelative * sceneDiagonal(scene);
     s.buildThreads = resolveThreads(threads);
     if (scene.shadow) {
-        if (scene.shadow->light < 0 || std::size_t(scene.shadow->light) >= scene.lights.size())
-            throw Error(scene.path.string(), "/shadow/light",
-                        fmt::format("shadow light {} does not exist ({} lights)",
-                                    scene.shadow->light, scene.lights.size()));
         s.shadowLight = &scene.lights[std::size_t(scene.shadow->light)];
         s.shadowAlpha = scene.shadow->alpha;
     }
@@ -248,9 +247,6 @@ Tracer::Tracer(const scenes::Scene& scene, int threads) : m_impl(std::make_uniqu
         const scenes::Object& object = scene.objects[i];
         ObjectInfo& info = s.objects[i];
         info.mesh = &object.mesh;
-        if (object.material < 0 || std::size_t(object.material) >= scene.materials.size())
-            throw Error(scene.path.string(), fmt::format("/objects/{}/material", i),
-                        fmt::format("material {} does not exist", object.material));
         info.material = &scene.materials[std::size_t(object.material)];
         info.mirror = object.mirror;
         info.receiver = object.receiver;
@@ -304,12 +300,7 @@ float Tracer::epsilon() const { return m_impl->epsilon; }
 std::string embreeVersion() { return RTC_VERSION_STRING; }
 
 void validateConfig(const TraceConfig& config) {
-    if (config.spp < 1 || config.spp > 4096)
-        throw Error("", fmt::format("--spp must be in 1..4096, got {}", config.spp));
-    if (config.maxDepth < 0 || config.maxDepth > 64)
-        throw Error("", fmt::format("--max-depth must be in 0..64, got {}", config.maxDepth));
-    if (config.threads < 0)
-        throw Error("", fmt::format("--threads must be >= 0, got {}", config.threads));
+    scenes::checkRenderLimits({config.spp, config.maxDepth, config.threads});
 }
 
 }  // namespace stencilref::raytrace

@@ -42,9 +42,10 @@ inline constexpr int kMaxShadowLayers = 32;
 
 /// What to render and how.
 struct TraceConfig {
-    int spp = 1;       ///< samples per pixel, 1..4096 (scenes::sampleOffsets)
-    int maxDepth = 4;  ///< mirror reflections allowed, 0..64; spent: the mirror shows its surface
-    int threads = 0;   ///< worker threads; 0 = all cores
+    int spp = 1;  ///< samples per pixel, 1..scenes::kMaxSpp (scenes::sampleOffsets)
+    /// Mirror reflections allowed, 0..scenes::kMaxMirrorDepth; spent: the mirror shows its surface.
+    int maxDepth = 4;
+    int threads = 0;      ///< worker threads; 0 = all cores
     bool layers = false;  ///< compute the `shadowLayers` channel (a full hit list per shadow ray)
     bool virtualImages = false;  ///< add `virtual<id>.R/G/B` for every mirror
     bool timePhases = false;     ///< benchmarks: fill TraceStats' per-kind seconds (costs ~1 %)
@@ -90,8 +91,9 @@ struct TraceStats {
 /// The scene must outlive the Tracer (its meshes, materials and textures are read in place).
 class Tracer {
 public:
-    /// Builds the Embree scene (one triangle geometry per object, geometry id = objectId - 1)
-    /// with `threads` worker threads (0 = all cores). Throws stencilref::Error when Embree fails.
+    /// Validates the scene (scenes::validateScene), then builds the Embree scene (one triangle
+    /// geometry per object, geometry id = objectId - 1) with `threads` worker threads (0 = all
+    /// cores). Throws stencilref::Error for an invalid scene or when Embree fails.
     explicit Tracer(const scenes::Scene& scene, int threads = 0);
     ~Tracer();
     Tracer(const Tracer&) = delete;
@@ -124,7 +126,8 @@ private:
 /// Builds a Tracer and renders once; `stats->buildSeconds` includes the build.
 Image trace(const scenes::Scene& scene, const TraceConfig& config, TraceStats* stats = nullptr);
 
-/// Checks a config (spp 1..4096, maxDepth 0..64, threads >= 0); throws stencilref::Error.
+/// Checks a config against scenes::checkRenderLimits (spp 1..kMaxSpp, maxDepth
+/// 0..kMaxMirrorDepth, threads >= 0); throws stencilref::Error naming the setting.
 void validateConfig(const TraceConfig& config);
 
 /// The Embree version string this library was compiled with, e.g. "3.13.5".

@@ -72,16 +72,20 @@ Image Tracer::render(const TraceConfig& config, TraceStats* stats) const {
 
     // Every plane starts out holding what the tile loop leaves where a pixel sees only the
     // background, and the loop skips writing lines that hold just that: the colour planes the
-    // background colour, the AOVs their defaults. Channels are added first and their planes
+    // background colour, the AOVs their fill values. Channels are added first and their planes
     // taken afterwards (adding may reallocate).
     Image image(camera.width, camera.height,
                 {scene.background.r, scene.background.g, scene.background.b});
     OutputPlanes out;
     out.width = camera.width;
-    const auto wanted = [&](int a) { return a != kAovShadowLayers || config.layers; };
+    const auto wanted = [&](int a) {
+        return aov::Aov(a) != aov::Aov::ShadowLayers || config.layers;
+    };
     std::size_t channels[kPairPlanes] = {0, 1, 2};  // R, G, B, then the AOVs as added
-    for (int a = 0; a < kAovCount; ++a)
-        if (wanted(a)) channels[3 + a] = image.addChannel(kAovChannels[a], aovDefault(a));
+    for (int a = 0; a < kAovPlanes; ++a)
+        if (wanted(a))
+            channels[3 + a] =
+                image.addChannel(aov::channelName(aov::Aov(a)), aov::fillValue(aov::Aov(a)));
     struct VirtualChannels {
         unsigned geomID;
         std::size_t r, g, b;

@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "core/aov.h"
+#include "core/error.h"
 #include "raytrace/detail/embree.h"
 #include "scenes/texture.h"
 
@@ -74,26 +75,11 @@ struct PixelAovs {
     float z = kInfinity;
 };
 
-/// The renderer's per-tile AOV planes (TileScratch::aov), in output-plane order after R, G, B.
-enum AovPlane {
-    kAovMirror,
-    kAovBounces,
-    kAovObjectId,
-    kAovReceiver,
-    kAovShadow,
-    kAovShadowLayers,
-    kAovZ,
-    kAovCount
-};
+/// AOV planes a pair keeps: aov::Aov's Mirror..Z, in that order (stencil is the rasterizer's).
+inline constexpr int kAovPlanes = aov::kSharedAovCount;
 
-/// The image channel of each AovPlane.
-inline constexpr const char* kAovChannels[kAovCount] = {
-    aov::kMirror, aov::kBounces,      aov::kObjectId, aov::kReceiver,
-    aov::kShadow, aov::kShadowLayers, aov::kZ};
-
-/// The value of AOV plane `a` where nothing sets it (PixelAovs' defaults). Tracer::render
-/// creates the image's AOV channels filled with it, and writePair skips rows that hold it.
-inline float aovDefault(int a) { return a == kAovZ ? kInfinity : 0.0f; }
+/// The index of AOV `a` among the AOV planes.
+constexpr int planeOf(aov::Aov a) { return int(a); }
 
 /// A tile pair is two horizontally adjacent tiles, written to the image together. The tile
 /// loop indexes a pixel within its pair as row × kPairWidth + column (a tile's own pixels are
@@ -101,7 +87,7 @@ inline float aovDefault(int a) { return a == kAovZ ? kInfinity : 0.0f; }
 inline constexpr int kPairWidth = 2 * kTileSize;
 inline constexpr int kPairPixels = kTileSize * kPairWidth;
 /// Planes a pair writes: R, G, B and the AOV planes.
-inline constexpr int kPairPlanes = 3 + kAovCount;
+inline constexpr int kPairPlanes = 3 + kAovPlanes;
 
 /// A queued shadow ray: which pixel it darkens and the colour it weighs.
 struct PendingShadow {
@@ -132,15 +118,15 @@ struct TileScratch {
     PixelAovs aovs[kTilePixels];
     bool aovPath[kPairPixels];
     alignas(64) float colourPlanes[3][kPairPixels];  ///< the sums over samples
-    alignas(64) float aov[kAovCount][kPairPixels];
+    alignas(64) float aov[kAovPlanes][kPairPixels];
 };
 
 /// The image planes a tile writes (null where not wanted), which must start out holding their
-/// fill values: the background colour, aovDefault() (writePair skips lines holding them). Row
+/// fill values: the background colour, aov::fillValue (writePair skips lines holding them). Row
 /// 0 at the top.
 struct OutputPlanes {
     int width = 0;
-    float* planes[kPairPlanes] = {};  ///< R, G, B, then the AOVs in AovPlane order
+    float* planes[kPairPlanes] = {};  ///< R, G, B, then the AOVs in aov::Aov order
     struct Virtual {
         unsigned geomID;
         float* r;
@@ -218,7 +204,8 @@ private:
         const int spp = int(m_offsets.size());
         for (float* plane : scratch.colourPlanes) fillHalf(plane, half, 0.0f);
         if constexpr (kShade) {
-            for (int a = 0; a < kAovCount; ++a) fillHalf(scratch.aov[a], half, aovDefault(a));
+            for (int a = 0; a < kAovPlanes; ++a)
+                fillHalf(scratch.aov[a], half, aov::fillValue(aov::Aov(a)));
         } else {
             for (int i = 0; i < kTilePixels; ++i) scratch.aovs[i] = PixelAovs{};
         }
@@ -278,7 +265,7 @@ private:
     /// starts on a line (Image aligns planes, so every row of a width that is a multiple of
     /// 16): written with streaming stores, which skip reading the line first and keep the
     /// image out of the caches that the BVH needs; a line that holds only its plane's fill
-    /// (the background colour, an AOV's aovDefault()) is not written at all, since render()
+    /// (the background colour, the AOV's aov::fillValue) is not written at all, since render()
     /// created the image holding it. Other rows (image edges) take ordinary stores.
     /// forEachTilePair fences the streaming stores per task.
     void writePair(TileScratch& scratch, int px, int ty, float inverseSpp) const {
@@ -291,9 +278,9 @@ private:
                 for (int i = 0; i < kPairPixels; ++i) plane[i] *= inverseSpp;
         for (int c = 0; c < kPairPlanes; ++c) {
             if (!m_out.planes[c]) continue;  // shadowLayers without TraceConfig::layers
-            const bool aov = c >= 3;
-            const float* plane = aov ? scratch.aov[c - 3] : scratch.colourPlanes[c];
-            const float fill = aov ? aovDefault(c - 3) : m_scene.background[c];
+            const bool isAov = c >= 3;
+            const float* plane = isAov ? scratch.aov[c - 3] : scratch.colourPlanes[c];
+            const float fill = isAov ? aov::fillValue(aov::Aov(c - 3)) : m_scene.background[c];
             for (int row = 0; row < h; ++row) {
                 float* dst = m_out.planes[c] + rowStart(x0, y0 + row);
                 const float* src = plane + row * kPairWidth;
@@ -370,7 +357,7 @@ private:
     }
 
     /// Fills scratch.lit[i] = shade(...) for every hit of the stream, bit for bit: hits on
-    /// objects with vertex normals and no texture (nearly all of them) four at a time, the
+    /// untextured objects (nearly all of them) four at a time, the
     /// same operations in the same order as shade() on SSE lanes (IEEE single precision, no
     /// contraction, so each lane rounds exactly as the scalar code), the others one by one.
     /// Hits on a perfect mirror (reflectance 1) with reflections left are not shaded: only
@@ -488,18 +475,11 @@ private:
                     const glm::vec3& p) const {
         const scenes::Mesh& mesh = *object.mesh;
         const glm::uvec3 tri = mesh.triangles[primID];
-        glm::vec3 n;
-        if (mesh.normals.size() == mesh.positions.size())
-            n = glm::normalize(interpolate(mesh.normals, tri, u, v));
-        else
-            n = glm::normalize(glm::cross(mesh.positions[tri.y] - mesh.positions[tri.x],
-                                          mesh.positions[tri.z] - mesh.positions[tri.x]));
+        const glm::vec3 n = glm::normalize(interpolate(mesh.normals, tri, u, v));
         const scenes::Material& material = *object.material;
         glm::vec3 albedo = material.albedo;
         if (material.texture) {
-            const glm::vec2 uv = mesh.uvs.size() == mesh.positions.size()
-                                     ? interpolate(mesh.uvs, tri, u, v)
-                                     : glm::vec2(0.0f);
+            const glm::vec2 uv = interpolate(mesh.uvs, tri, u, v);
             albedo *= scenes::sampleTexture(*material.texture, material.filter, material.wrap, uv);
         }
         glm::vec3 light = m_scene.ambient;
@@ -543,11 +523,11 @@ private:
             for (int i = 0; i < n; ++i) {
                 const Path& p = paths[i];
                 const RTCRayHit& rh = scratch.rayhits[i];
-                const bool aov = kShade && scratch.aovPath[p.pixel];
+                const bool onAovPath = kShade && scratch.aovPath[p.pixel];
                 if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
                     if constexpr (kShade) {
                         addColour(scratch.sampleColour, p.pixel, p.throughput * m_scene.background);
-                        if (aov) finishBackground(scratch, p.pixel, p.depth);
+                        if (onAovPath) finishBackground(scratch, p.pixel, p.depth);
                     } else {
                         scratch.sampleColour[0][p.pixel] = 0.0f;  // the bare loop's pixel write
                     }
@@ -564,8 +544,9 @@ private:
                         return glm::vec3(0.0f);
                 };
                 if constexpr (kShade) {
-                    if (aov && p.depth == 0)
-                        scratch.aov[kAovMirror][p.pixel] = object.mirror ? 1.0f : 0.0f;
+                    if (onAovPath && p.depth == 0)
+                        scratch.aov[planeOf(aov::Aov::Mirror)][p.pixel] =
+                            object.mirror ? 1.0f : 0.0f;
                 }
                 if (object.mirror && p.depth < maxDepth) {
                     Path& q = next[nextCount];
@@ -588,7 +569,7 @@ private:
                         if constexpr (kShade) {
                             addColour(scratch.sampleColour, p.pixel,
                                       q.throughput * m_scene.background);
-                            if (aov) finishBackground(scratch, p.pixel, q.depth);
+                            if (onAovPath) finishBackground(scratch, p.pixel, q.depth);
                         }
                         continue;
                     }
@@ -599,17 +580,19 @@ private:
                 }
                 // The final surface of this path.
                 if constexpr (kShade) {
-                    if (aov) {
-                        scratch.aov[kAovBounces][p.pixel] = float(p.depth);
-                        scratch.aov[kAovObjectId][p.pixel] = float(rh.hit.geomID + 1);
-                        scratch.aov[kAovReceiver][p.pixel] = object.receiver ? 1.0f : 0.0f;
-                        scratch.aov[kAovZ][p.pixel] = (p.length + t) * p.cosPrimary;
+                    if (onAovPath) {
+                        scratch.aov[planeOf(aov::Aov::Bounces)][p.pixel] = float(p.depth);
+                        scratch.aov[planeOf(aov::Aov::ObjectId)][p.pixel] =
+                            float(rh.hit.geomID + 1);
+                        scratch.aov[planeOf(aov::Aov::Receiver)][p.pixel] =
+                            object.receiver ? 1.0f : 0.0f;
+                        scratch.aov[planeOf(aov::Aov::Z)][p.pixel] = (p.length + t) * p.cosPrimary;
                     }
                 }
                 if (object.shadowTested) {
                     const ShadowRay shadowRay = shadowRayTowards(*m_state.shadowLight, hitPoint);
                     const int k = shadowCount++;
-                    scratch.pending[k] = {p.pixel, aov, p.throughput * lit()};
+                    scratch.pending[k] = {p.pixel, onAovPath, p.throughput * lit()};
                     scratch.sourceGeomID[k] = rh.hit.geomID;
                     if (m_config.layers) {
                         setRayHit(scratch.shadowRayhits[k], hitPoint, shadowRay.dir,
@@ -672,8 +655,8 @@ private:
                     scratch.sampleColour, pending.pixel,
                     occluded ? (1.0f - m_state.shadowAlpha) * pending.weighted : pending.weighted);
                 if (pending.aov) {
-                    scratch.aov[kAovShadow][pending.pixel] = occluded ? 1.0f : 0.0f;
-                    scratch.aov[kAovShadowLayers][pending.pixel] = float(layers);
+                    scratch.aov[planeOf(aov::Aov::Shadow)][pending.pixel] = occluded ? 1.0f : 0.0f;
+                    scratch.aov[planeOf(aov::Aov::ShadowLayers)][pending.pixel] = float(layers);
                 }
             } else {
                 scratch.sampleColour[0][pending.pixel] = occluded ? 1.0f : 0.0f;
@@ -682,12 +665,12 @@ private:
     }
 
     static void finishBackground(TileScratch& scratch, int pixel, int depth) {
-        scratch.aov[kAovBounces][pixel] = float(depth);
-        scratch.aov[kAovObjectId][pixel] = 0.0f;
-        scratch.aov[kAovReceiver][pixel] = 0.0f;
-        scratch.aov[kAovShadow][pixel] = 0.0f;
-        scratch.aov[kAovShadowLayers][pixel] = 0.0f;
-        scratch.aov[kAovZ][pixel] = kInfinity;
+        scratch.aov[planeOf(aov::Aov::Bounces)][pixel] = float(depth);
+        scratch.aov[planeOf(aov::Aov::ObjectId)][pixel] = 0.0f;
+        scratch.aov[planeOf(aov::Aov::Receiver)][pixel] = 0.0f;
+        scratch.aov[planeOf(aov::Aov::Shadow)][pixel] = 0.0f;
+        scratch.aov[planeOf(aov::Aov::ShadowLayers)][pixel] = 0.0f;
+        scratch.aov[planeOf(aov::Aov::Z)][pixel] = aov::fillValue(aov::Aov::Z);
     }
 
     /// A light as shade() reads it: a point light's position or a directional light's -direction.
@@ -699,7 +682,7 @@ private:
 
     /// What shadeHits reads of an object, by geometry id.
     struct ShadeObject {
-        bool simd;           ///< vertex normals and no texture: shaded four at a time
+        bool simd;           ///< untextured: shaded four at a time
         bool perfectMirror;  ///< a mirror of reflectance 1
         const glm::uvec3* triangles;
         const glm::vec3* normals;
@@ -711,9 +694,10 @@ private:
         std::vector<ShadeObject> objects;
         for (const ObjectInfo& o : state.objects) {
             const scenes::Mesh& mesh = *o.mesh;
-            const bool simd = mesh.normals.size() == mesh.positions.size() && !o.material->texture;
+            // scenes::validateScene guarantees one normal per vertex: loadNormal relies on it.
+            STENCILREF_CHECK_EQ(mesh.normals.size(), mesh.positions.size());
             const glm::vec3& a = o.material->albedo;
-            objects.push_back({simd,
+            objects.push_back({!o.material->texture,
                                o.mirror && o.reflectance == 1.0f,
                                mesh.triangles.data(),
                                mesh.normals.data(),

@@ -591,6 +591,19 @@ TEST(RayTracer, BareLoopTracesTheSameRaysAsTheRenderer) {
     }
 }
 
+TEST(RayTracer, RefusesAnInvalidSceneWhenTheTracerIsMade) {
+    // The tile loop trusts one normal per vertex and valid indices: the Tracer checks once.
+    Scene scene = makeDemoScene(8, 8);
+    scene.objects[0].mesh.normals.pop_back();
+    EXPECT_THROW(Tracer(scene, 1), stencilref::Error);
+    scene = makeDemoScene(8, 8);
+    scene.objects[0].material = int(scene.materials.size());
+    EXPECT_THROW(Tracer(scene, 1), stencilref::Error);
+    scene = makeDemoScene(8, 8);
+    scene.shadow->light = int(scene.lights.size());
+    EXPECT_THROW(Tracer(scene, 1), stencilref::Error);
+}
+
 TEST(RayTracer, RejectsConfigsOutOfRange) {
     const Scene scene = makeLayerScene(1);
     TraceConfig config;
