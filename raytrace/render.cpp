@@ -30,7 +30,7 @@ double runTiles(const TracerState& state, const TraceConfig& config, const Outpu
                 TraceStats& stats, const std::function<void(float)>& progress) {
     const scenes::Camera& camera = state.scene->camera;
     const std::vector<glm::vec2> offsets = scenes::sampleOffsets(config.spp);
-    const CameraRays cameraRays(camera);
+    const scenes::CameraRays cameraRays(camera);
     const TileTracer<kShade> tracer(state, config, offsets, findCentreSample(offsets), cameraRays,
                                     out);
     struct Worker {

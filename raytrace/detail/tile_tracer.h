@@ -16,36 +16,11 @@
 #include "core/aov.h"
 #include "core/error.h"
 #include "raytrace/detail/embree.h"
+#include "raytrace/detail/shade.h"
+#include "scenes/shading.h"
 #include "scenes/texture.h"
 
 namespace stencilref::raytrace::detail {
-
-/// The camera's ray directions with the basis computed once: the same expression as
-/// scenes::Camera::rayDirection, evaluated in the same order, so bit-identical to it
-/// (tests/raytrace checks), without three normalisations per ray.
-class CameraRays {
-public:
-    explicit CameraRays(const scenes::Camera& camera)
-        : m_forward(camera.forward()),
-          m_right(camera.right()),
-          m_up(camera.trueUp()),
-          m_tanHalf(std::tan(glm::radians(camera.fovYDeg) * 0.5f)),
-          m_aspect(float(camera.width) / float(camera.height)),
-          m_width(float(camera.width)),
-          m_height(float(camera.height)) {}
-
-    glm::vec3 direction(float px, float py) const {
-        const float ndcX = 2.0f * px / m_width - 1.0f;
-        const float ndcY = 1.0f - 2.0f * py / m_height;
-        return glm::normalize(m_forward + (ndcX * m_tanHalf * m_aspect) * m_right +
-                              (ndcY * m_tanHalf) * m_up);
-    }
-    const glm::vec3& forward() const { return m_forward; }
-
-private:
-    glm::vec3 m_forward, m_right, m_up;
-    float m_tanHalf, m_aspect, m_width, m_height;
-};
 
 /// One sample's path through the mirrors.
 struct Path {
@@ -141,11 +116,10 @@ template <bool kShade>
 class TileTracer {
 public:
     TileTracer(const TracerState& state, const TraceConfig& config,
-               const std::vector<glm::vec2>& offsets, int aovSample, const CameraRays& camera,
-               const OutputPlanes& out)
+               const std::vector<glm::vec2>& offsets, int aovSample,
+               const scenes::CameraRays& camera, const OutputPlanes& out)
         : m_state(state),
           m_scene(*state.scene),
-          m_lights(makeLightTerms(*state.scene)),
           m_config(config),
           m_offsets(offsets),
           m_aovSample(aovSample),
@@ -356,13 +330,15 @@ private:
         return n;
     }
 
-    /// Fills scratch.lit[i] = shade(...) for every hit of the stream, bit for bit: hits on
-    /// untextured objects (nearly all of them) four at a time, the
-    /// same operations in the same order as shade() on SSE lanes (IEEE single precision, no
-    /// contraction, so each lane rounds exactly as the scalar code), the others one by one.
-    /// Hits on a perfect mirror (reflectance 1) with reflections left are not shaded: only
-    /// its reflection shows (the colours are finite and non-negative, so 0 · lit is +0).
+    /// Fills scratch.lit[i] with the lit colour (no shadow) of every hit of the stream, by the
+    /// one formula of scenes/shading.h: hits on untextured objects (nearly all of them) four at
+    /// a time on vfloat4 lanes, which round exactly as its float instantiation (detail/shade.h),
+    /// textured ones one by one on float (shade()). Hits on a perfect mirror (reflectance 1)
+    /// with reflections left are not shaded: only its reflection shows (the colours are finite
+    /// and non-negative, so 0 · lit is +0).
     void shadeHits(TileScratch& scratch, const Path* paths, int n, int maxDepth) const {
+        using OIIO::simd::vfloat4;
+        using Lanes = scenes::Vec3Of<vfloat4>;
         int fast[kTilePixels];
         int fastCount = 0;
         for (int i = 0; i < n; ++i) {
@@ -378,16 +354,12 @@ private:
                              _MM_HINT_NTA);
                 fast[fastCount++] = i;
             } else {
-                const Path& p = paths[i];
-                const glm::vec3 c = shade(m_state.objects[rh.hit.geomID], rh.hit.primID, rh.hit.u,
-                                          rh.hit.v, p.org + rh.ray.tfar * p.dir);
+                const glm::vec3 c = shade(rh, paths[i]);
                 scratch.lit[i][0] = c.r;
                 scratch.lit[i][1] = c.g;
                 scratch.lit[i][2] = c.b;
             }
         }
-        const __m128 one = _mm_set1_ps(1.0f);
-        const __m128 zero = _mm_setzero_ps();
         for (int first = 0; first < fastCount; first += 4) {
             // A short last group repeats its last hit (written twice, the same value).
             int lane[4];
@@ -410,85 +382,58 @@ private:
             }
             // Read straight from the ray hits: no scalar copies loaded back as a vector (a
             // store-forwarding stall each).
-            const __m128 vu = _mm_setr_ps(rh[0]->hit.u, rh[1]->hit.u, rh[2]->hit.u, rh[3]->hit.u);
-            const __m128 vv = _mm_setr_ps(rh[0]->hit.v, rh[1]->hit.v, rh[2]->hit.v, rh[3]->hit.v);
-            const __m128 vt =
+            const vfloat4 u = _mm_setr_ps(rh[0]->hit.u, rh[1]->hit.u, rh[2]->hit.u, rh[3]->hit.u);
+            const vfloat4 v = _mm_setr_ps(rh[0]->hit.v, rh[1]->hit.v, rh[2]->hit.v, rh[3]->hit.v);
+            const vfloat4 t =
                 _mm_setr_ps(rh[0]->ray.tfar, rh[1]->ray.tfar, rh[2]->ray.tfar, rh[3]->ray.tfar);
             for (__m128* rows : {n0, n1, n2, org, dir})
                 _MM_TRANSPOSE4_PS(rows[0], rows[1], rows[2], rows[3]);
-            __m128 albedo[3];
+            Lanes albedo;
             if (geomID[0] == geomID[1] && geomID[0] == geomID[2] && geomID[0] == geomID[3]) {
                 const float* a = m_shadeObjects[geomID[0]].albedo;
-                for (int d = 0; d < 3; ++d) albedo[d] = _mm_set1_ps(a[d]);
+                albedo = {vfloat4(a[0]), vfloat4(a[1]), vfloat4(a[2])};
             } else {
-                for (int d = 0; d < 3; ++d)
-                    albedo[d] = _mm_setr_ps(
+                const auto component = [&](int d) {
+                    return vfloat4(
                         m_shadeObjects[geomID[0]].albedo[d], m_shadeObjects[geomID[1]].albedo[d],
                         m_shadeObjects[geomID[2]].albedo[d], m_shadeObjects[geomID[3]].albedo[d]);
+                };
+                albedo = {component(0), component(1), component(2)};
             }
-            // interpolate(): (1 - u - v) * n0 + u * n1 + v * n2, left to right.
-            const __m128 w = _mm_sub_ps(_mm_sub_ps(one, vu), vv);
-            __m128 nrm[3];
-            for (int d = 0; d < 3; ++d)
-                nrm[d] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w, n0[d]), _mm_mul_ps(vu, n1[d])),
-                                    _mm_mul_ps(vv, n2[d]));
-            // glm::normalize: v * (1 / sqrt(dot(v, v))), dot = x*x + y*y + z*z left to right.
-            const __m128 inverseLength = _mm_div_ps(one, _mm_sqrt_ps(dot3(nrm, nrm)));
-            for (int d = 0; d < 3; ++d) nrm[d] = _mm_mul_ps(nrm[d], inverseLength);
-            // The hit point as tracePaths computes it: org + t * dir.
-            __m128 p[3];
-            for (int d = 0; d < 3; ++d) p[d] = _mm_add_ps(org[d], _mm_mul_ps(vt, dir[d]));
-            __m128 light[3];
-            for (int d = 0; d < 3; ++d) light[d] = _mm_set1_ps(m_scene.ambient[d]);
-            for (const LightTerm& l : m_lights) {
-                __m128 toLight[3];
-                if (l.point) {
-                    for (int d = 0; d < 3; ++d)
-                        toLight[d] = _mm_sub_ps(_mm_set1_ps(l.vector[d]), p[d]);
-                    const __m128 inverse = _mm_div_ps(one, _mm_sqrt_ps(dot3(toLight, toLight)));
-                    for (int d = 0; d < 3; ++d) toLight[d] = _mm_mul_ps(toLight[d], inverse);
-                } else {
-                    for (int d = 0; d < 3; ++d) toLight[d] = _mm_set1_ps(l.vector[d]);
-                }
-                // std::max(0, x) = 0 < x ? x : 0, as maxps(x, 0) (NaN and -0 give +0 alike).
-                const __m128 cosine = _mm_max_ps(dot3(nrm, toLight), zero);
-                for (int d = 0; d < 3; ++d)
-                    light[d] = _mm_add_ps(light[d], _mm_mul_ps(_mm_set1_ps(l.color[d]), cosine));
-            }
+            const Lanes normal =
+                scenes::interpolateNormal(Lanes{n0[0], n0[1], n0[2]}, Lanes{n1[0], n1[1], n1[2]},
+                                          Lanes{n2[0], n2[1], n2[2]}, u, v);
+            const Lanes p =
+                pointOnRay(Lanes{org[0], org[1], org[2]}, Lanes{dir[0], dir[1], dir[2]}, t);
+            const Lanes c =
+                scenes::shadeSurface(albedo, normal, p, m_scene.ambient, m_scene.lights);
             // Lanes back to (r, g, b, junk) rows, one 16-byte store per hit.
-            __m128 rows[4] = {_mm_mul_ps(albedo[0], light[0]), _mm_mul_ps(albedo[1], light[1]),
-                              _mm_mul_ps(albedo[2], light[2]), zero};
+            __m128 rows[4] = {c.x, c.y, c.z, _mm_setzero_ps()};
             _MM_TRANSPOSE4_PS(rows[0], rows[1], rows[2], rows[3]);
             for (int k = 0; k < 4; ++k) _mm_store_ps(scratch.lit[lane[k]], rows[k]);
         }
     }
 
-    /// a.x * b.x + a.y * b.y + a.z * b.z, left to right (glm::dot's order), per lane.
-    static __m128 dot3(const __m128 (&a)[3], const __m128 (&b)[3]) {
-        return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], b[0]), _mm_mul_ps(a[1], b[1])),
-                          _mm_mul_ps(a[2], b[2]));
-    }
-
-    /// The lit colour of a surface point (no shadow): albedo(uv) · (ambient + Σ colour·max(0,
-    /// n·l)).
-    glm::vec3 shade(const ObjectInfo& object, unsigned primID, float u, float v,
-                    const glm::vec3& p) const {
+    /// The lit colour (no shadow) of hit `rh` along `path`, one hit on float: textured objects.
+    glm::vec3 shade(const RTCRayHit& rh, const Path& path) const {
+        const auto of = [](const glm::vec3& v) { return scenes::Vec3Of<float>{v.x, v.y, v.z}; };
+        const ObjectInfo& object = m_state.objects[rh.hit.geomID];
         const scenes::Mesh& mesh = *object.mesh;
-        const glm::uvec3 tri = mesh.triangles[primID];
-        const glm::vec3 n = glm::normalize(interpolate(mesh.normals, tri, u, v));
+        const glm::uvec3 tri = mesh.triangles[rh.hit.primID];
+        const float u = rh.hit.u;
+        const float v = rh.hit.v;
+        const scenes::Vec3Of<float> normal = scenes::interpolateNormal(
+            of(mesh.normals[tri.x]), of(mesh.normals[tri.y]), of(mesh.normals[tri.z]), u, v);
         const scenes::Material& material = *object.material;
         glm::vec3 albedo = material.albedo;
         if (material.texture) {
             const glm::vec2 uv = interpolate(mesh.uvs, tri, u, v);
             albedo *= scenes::sampleTexture(*material.texture, material.filter, material.wrap, uv);
         }
-        glm::vec3 light = m_scene.ambient;
-        for (const LightTerm& l : m_lights) {
-            // Light::directionTo, inlined: normalize(position - p), or -direction.
-            const glm::vec3 toLight = l.point ? glm::normalize(l.vector - p) : l.vector;
-            light += l.color * std::max(0.0f, glm::dot(n, toLight));
-        }
-        return albedo * light;
+        const scenes::Vec3Of<float> lit = scenes::shadeSurface(
+            of(albedo), normal, pointOnRay(of(path.org), of(path.dir), rh.ray.tfar),
+            m_scene.ambient, m_scene.lights);
+        return {lit.x, lit.y, lit.z};
     }
 
     /// Traces scratch.paths[0, n) and everything they lead to. `virtualPass`: rays of a virtual
@@ -673,13 +618,6 @@ private:
         scratch.aov[planeOf(aov::Aov::Z)][pixel] = aov::fillValue(aov::Aov::Z);
     }
 
-    /// A light as shade() reads it: a point light's position or a directional light's -direction.
-    struct LightTerm {
-        bool point;
-        glm::vec3 vector;
-        glm::vec3 color;
-    };
-
     /// What shadeHits reads of an object, by geometry id.
     struct ShadeObject {
         bool simd;           ///< untextured: shaded four at a time
@@ -715,22 +653,12 @@ private:
         return _mm_setr_ps(n.x, n.y, n.z, 0.0f);
     }
 
-    static std::vector<LightTerm> makeLightTerms(const scenes::Scene& scene) {
-        std::vector<LightTerm> terms;
-        for (const scenes::Light& l : scene.lights) {
-            const bool point = l.type == scenes::LightType::Point;
-            terms.push_back({point, point ? l.position : -l.direction, l.color});
-        }
-        return terms;
-    }
-
     const TracerState& m_state;
     const scenes::Scene& m_scene;
-    std::vector<LightTerm> m_lights;
     const TraceConfig& m_config;
     const std::vector<glm::vec2>& m_offsets;
     int m_aovSample;
-    const CameraRays& m_camera;
+    const scenes::CameraRays& m_camera;
     const OutputPlanes& m_out;
     RTCScene m_rtcScene;
     std::vector<ShadeObject> m_shadeObjects;

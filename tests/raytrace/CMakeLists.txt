@@ -2,6 +2,10 @@
 stencilref_add_test(raytrace
     embree_test.cpp
     render_test.cpp
+    shade_test.cpp
     trace_cli_test.cpp
 )
-target_link_libraries(raytrace_test PRIVATE stencilref::raytrace embree TBB::tbb)
+target_link_libraries(raytrace_test PRIVATE stencilref::raytrace embree TBB::tbb
+                                            OpenImageIO::OpenImageIO)
+# As raytrace itself: the shading test compares float with SIMD lanes bit for bit.
+target_compile_options(raytrace_test PRIVATE -ffp-contract=off)

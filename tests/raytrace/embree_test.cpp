@@ -1,11 +1,10 @@
 // The Embree conventions the ray tracer relies on, checked on the Embree this build links, and
-// the private ray set-up helpers against the public definitions they must reproduce.
+// the private ray set-up helpers against numbers worked out by hand.
 
 #include <embree3/rtcore.h>
 #include <gtest/gtest.h>
 
 #include "raytrace/detail/embree.h"
-#include "raytrace/detail/tile_tracer.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::raytrace {
@@ -65,24 +64,6 @@ TEST(EmbreeConventions, BarycentricUWeightsV1AndVWeightsV2) {
     ASSERT_EQ(rh.hit.geomID, 0u);
     EXPECT_NEAR(rh.hit.u, 0.25f, 1e-6f);   // v1 = (1, 0, 0)
     EXPECT_NEAR(rh.hit.v, 0.125f, 1e-6f);  // v2 = (0, 1, 0)
-}
-
-TEST(CameraRays, AreBitIdenticalToCameraRayDirection) {
-    scenes::Camera camera;
-    camera.eye = {0.3f, 2.1f, -5.0f};
-    camera.target = {-0.2f, 0.4f, 1.0f};
-    camera.fovYDeg = 47.0f;
-    camera.width = 97;
-    camera.height = 61;
-    const detail::CameraRays rays(camera);
-    for (float py : {0.0f, 0.5f, 13.25f, 60.5f, 61.0f})
-        for (float px : {0.0f, 0.5f, 48.5f, 96.75f}) {
-            const glm::vec3 expected = camera.rayDirection(px, py);
-            const glm::vec3 got = rays.direction(px, py);
-            EXPECT_EQ(got.x, expected.x) << px << "," << py;
-            EXPECT_EQ(got.y, expected.y) << px << "," << py;
-            EXPECT_EQ(got.z, expected.z) << px << "," << py;
-        }
 }
 
 TEST(TilePixel, VisitsEveryPixelOfATileOnceInFourByFourBlocks) {
