@@ -1,5 +1,5 @@
 // `stencilref bench trace [SCENE]`: the ray tracer's throughput against a bare Embree loop that
-// traces exactly the same rays (raytrace::Tracer::traceBare), measured in one process.
+// traces exactly the same rays (raytrace/bench.h), measured in one process.
 
 #include <sys/resource.h>
 
@@ -14,6 +14,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "raytrace/bench.h"
 #include "raytrace/raytrace.h"
 #include "scenes/meshes.h"
 #include "scenes/scenes.h"
@@ -55,12 +56,13 @@ struct Rates {
     double primary = 0, shadow = 0, reflection = 0, frame = 0;
 };
 
-Rates ratesOf(const raytrace::TraceStats& s) {
+Rates ratesOf(const raytrace::TimedRun& run) {
     auto rate = [](std::uint64_t rays, double seconds) {
         return seconds > 0.0 ? double(rays) / seconds * 1e-6 : 0.0;
     };
-    return {rate(s.rays.primary, s.primarySeconds), rate(s.rays.shadow, s.shadowSeconds),
-            rate(s.rays.reflection, s.reflectionSeconds), s.mraysPerSecond()};
+    const raytrace::TraceStats& s = run.stats;
+    return {rate(s.rays.primary, run.phases.primary), rate(s.rays.shadow, run.phases.shadow),
+            rate(s.rays.reflection, run.phases.reflection), s.mraysPerSecond()};
 }
 
 /// Medians over repetitions of ours and the bare loop, for one thread count and layers setting.
@@ -75,23 +77,21 @@ Measurement measure(const raytrace::Tracer& tracer, int threads, bool layers, in
     raytrace::TraceConfig config;
     config.threads = threads;
     config.layers = layers;
-    config.timePhases = true;
     std::vector<Rates> ours, bare;
     Measurement m;
     m.threads = threads;
     m.layers = layers;
     for (int r = 0; r < repetitions; ++r) {
         // Interleaved, so that both see the same machine state (the second core is shared).
-        raytrace::TraceStats stats;
-        { const Image image = tracer.render(config, &stats); }
-        ours.push_back(ratesOf(stats));
-        m.rays = stats.rays;
-        const raytrace::TraceStats bareStats = tracer.traceBare(config);
-        if (bareStats.rays.total() != stats.rays.total())
+        const raytrace::TimedRun rendered = raytrace::renderTimed(tracer, config);
+        ours.push_back(ratesOf(rendered));
+        m.rays = rendered.stats.rays;
+        const raytrace::TimedRun bareRun = raytrace::traceBare(tracer, config);
+        if (bareRun.stats.rays.total() != rendered.stats.rays.total())
             throw stencilref::Error(
                 "", fmt::format("bench: the bare loop traced {} rays, the renderer {}",
-                                bareStats.rays.total(), stats.rays.total()));
-        bare.push_back(ratesOf(bareStats));
+                                bareRun.stats.rays.total(), rendered.stats.rays.total()));
+        bare.push_back(ratesOf(bareRun));
     }
     auto med = [](const std::vector<Rates>& runs) {
         std::vector<double> p, s, r, f;
@@ -174,12 +174,12 @@ Command addBenchTraceCommand(CLI::App& bench) {
                     std::vector<double> seconds;
                     for (int r = 0; r < std::min(options->repetitions, 3); ++r) {
                         const raytrace::Tracer tracer(scene, t);
-                        seconds.push_back(tracer.buildSeconds());
+                        seconds.push_back(raytrace::buildSeconds(tracer));
                     }
                     build[t - 1] = median(seconds);
                 }
                 const raytrace::Tracer tracer(scene, 2);
-                const double embreeBytes = double(tracer.embreeBytes());
+                const double embreeBytes = double(raytrace::embreeBytes(tracer));
                 say(fmt::format(
                     "build (MEDIUM, robust): {:.3f} s at 1 thread, {:.3f} s at 2; "
                     "Embree holds {:.1f} MiB ({:.1f} bytes per triangle)",

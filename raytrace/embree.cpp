@@ -1,5 +1,6 @@
 // The Embree side of the ray tracer: the device and its callbacks, the filter functions, the
-// scene build (one triangle geometry per object, geometry id = objectId - 1) and the tile loop.
+// scene build (one triangle geometry per object, geometry id = objectId - 1) and the tile-pair
+// scheduler that both tile loops run on.
 
 #include <algorithm>
 #include <chrono>
@@ -154,17 +155,6 @@ int resolveThreads(int requested) {
     return std::max(1, cores);
 }
 
-void WorkerTotals::fillPhaseSeconds(TraceStats& stats, double wallSeconds) const {
-    std::uint64_t sum = 0;
-    for (int i = 0; i < kPhaseCount; ++i) sum += clock.ticks[i];
-    if (sum == 0) return;
-    auto share = [&](int phase) { return wallSeconds * double(clock.ticks[phase]) / double(sum); };
-    stats.primarySeconds = share(kPhasePrimary);
-    stats.shadowSeconds = share(kPhaseShadow);
-    stats.reflectionSeconds = share(kPhaseReflection);
-    stats.virtualSeconds = share(kPhaseVirtual);
-}
-
 void forEachTilePair(int width, int height, int threads, const std::function<void(float)>& progress,
                      const std::function<void(int, int)>& pairBody) {
     const int tilesX = (width + kTileSize - 1) / kTileSize;
@@ -292,9 +282,6 @@ Tracer::Tracer(const scenes::Scene& scene, int threads) : m_impl(std::make_uniqu
 
 Tracer::~Tracer() = default;
 
-double Tracer::buildSeconds() const { return m_impl->buildSeconds; }
-std::size_t Tracer::embreeBytes() const { return m_impl->device.bytes(); }
-std::size_t Tracer::embreePeakBytes() const { return m_impl->device.peakBytes(); }
 float Tracer::epsilon() const { return m_impl->epsilon; }
 
 std::string embreeVersion() { return RTC_VERSION_STRING; }

@@ -48,7 +48,6 @@ struct TraceConfig {
     int threads = 0;      ///< worker threads; 0 = all cores
     bool layers = false;  ///< compute the `shadowLayers` channel (a full hit list per shadow ray)
     bool virtualImages = false;  ///< add `virtual<id>.R/G/B` for every mirror
-    bool timePhases = false;     ///< benchmarks: fill TraceStats' per-kind seconds (costs ~1 %)
     /// Called with the finished fraction in [0, 1], never concurrently, non-decreasing, from
     /// whichever thread finished a tile; may be empty.
     std::function<void(float)> progress;
@@ -70,15 +69,8 @@ struct TraceStats {
     int height = 0;
     int threads = 0;  ///< worker threads used
     RayCounts rays;
-    double buildSeconds = 0.0;   ///< building the Embree scene (the Tracer's, once)
-    double renderSeconds = 0.0;  ///< wall-clock time of the render, build excluded
-    /// With TraceConfig::timePhases: wall-clock seconds attributed to each kind of ray (its
-    /// generation, tracing and the work on its hits), pro rata of the time measured in each
-    /// phase over all threads; they add up to about renderSeconds.
-    double primarySeconds = 0.0;
-    double shadowSeconds = 0.0;
-    double reflectionSeconds = 0.0;
-    double virtualSeconds = 0.0;
+    double buildSeconds = 0.0;    ///< building the Embree scene (the Tracer's, once)
+    double renderSeconds = 0.0;   ///< wall-clock time of the render, build excluded
     std::size_t embreeBytes = 0;  ///< memory Embree holds (BVH and its vertex copies)
 
     /// Millions of rays per second over the whole render.
@@ -103,21 +95,13 @@ public:
     /// Throws stencilref::Error for a bad config or an Embree failure.
     Image render(const TraceConfig& config, TraceStats* stats = nullptr) const;
 
-    /// Benchmarks: traces exactly the rays render() traces for `config` (same queries, same
-    /// filters, same tiles and streams) and does nothing else: no shading, no AOVs, one float
-    /// per pixel written. `config.layers` picks the layered shadow query; colour-only details
-    /// (spp weights, textures) do not change the rays. Returns the figures of that run.
-    TraceStats traceBare(const TraceConfig& config) const;
-
-    /// Seconds the build took.
-    double buildSeconds() const;
-    /// Bytes Embree holds now, and the most it held (its memory monitor).
-    std::size_t embreeBytes() const;
-    std::size_t embreePeakBytes() const;
     /// The ray-origin epsilon in world units (kEpsilonRelative × the scene's diagonal).
     float epsilon() const;
 
+    /// The Embree scene and the tables the tile loop reads (raytrace/detail/embree.h), for this
+    /// library's own translation units (the benchmark entry points of raytrace/bench.h).
     struct Impl;
+    const Impl& impl() const { return *m_impl; }
 
 private:
     std::unique_ptr<Impl> m_impl;

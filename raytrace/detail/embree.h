@@ -20,7 +20,6 @@
 
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
-#include <x86intrin.h>
 #include <xmmintrin.h>
 #include <glm/glm.hpp>
 
@@ -164,7 +163,7 @@ private:
     unsigned m_saved;
 };
 
-// ---- Ray set-up shared by render() and traceBare() ----
+// ---- Ray set-up shared by the renderer and the bare benchmark loop ----
 
 inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
 /// Tiles are 8 × 8 pixels, traced in 4 × 4 block order (EMBREE-NOTES.md).
@@ -266,13 +265,7 @@ inline VirtualRay virtualRay(const glm::vec3& eye, const glm::vec3& dir, const g
     return ray;
 }
 
-/// Interpolates a per-vertex attribute with Embree's barycentrics (u weights v1, v weights v2).
-template <typename T>
-inline T interpolate(const std::vector<T>& values, const glm::uvec3& tri, float u, float v) {
-    return (1.0f - u - v) * values[tri.x] + u * values[tri.y] + v * values[tri.z];
-}
-
-/// The state a Tracer shares between render() and traceBare().
+/// The state a Tracer shares between its renders and the benchmark loops.
 struct TracerState {
     const scenes::Scene* scene = nullptr;
     Device device;
@@ -288,47 +281,6 @@ struct TracerState {
 
 /// Worker threads for `requested` (0 = all cores).
 int resolveThreads(int requested);
-
-/// Per-phase time accounting for TraceConfig::timePhases: cycle counts (rdtsc) per kind.
-enum Phase { kPhasePrimary, kPhaseShadow, kPhaseReflection, kPhaseVirtual, kPhaseCount };
-
-struct PhaseClock {
-    bool enabled = false;
-    std::uint64_t ticks[kPhaseCount] = {};
-    std::uint64_t start = 0;
-
-    static std::uint64_t now() {
-#if defined(__x86_64__) || defined(__i386__)
-        return __rdtsc();
-#else
-        return 0;
-#endif
-    }
-    void begin() {
-        if (enabled) start = now();
-    }
-    void end(Phase phase) {
-        if (enabled) ticks[phase] += now() - start;
-    }
-};
-
-/// One worker's ray counts and phase ticks, summed over the tile pairs it rendered. Kept per
-/// worker and added up once at the end: an atomic add per pair is a locked instruction, which
-/// waits for the pair's streaming stores to reach memory.
-struct WorkerTotals {
-    RayCounts rays;
-    PhaseClock clock;
-
-    void add(const WorkerTotals& other) {
-        rays.primary += other.rays.primary;
-        rays.shadow += other.rays.shadow;
-        rays.reflection += other.rays.reflection;
-        rays.virtualRays += other.rays.virtualRays;
-        for (int i = 0; i < kPhaseCount; ++i) clock.ticks[i] += other.clock.ticks[i];
-    }
-    /// Sets stats' per-kind seconds: `wallSeconds` shared pro rata of the ticks.
-    void fillPhaseSeconds(TraceStats& stats, double wallSeconds) const;
-};
 
 /// Runs `pairBody(pairX, tileY)` over every pair of horizontally adjacent 8 × 8 tiles of a
 /// width × height image (tiles 2 pairX and 2 pairX + 1 of tile row tileY; a row's last pair

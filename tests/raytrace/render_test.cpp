@@ -17,6 +17,7 @@
 #include "core/aov.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "raytrace/bench.h"
 #include "raytrace/raytrace.h"
 #include "scenes/matrices.h"
 #include "scenes/meshes.h"
@@ -581,7 +582,7 @@ TEST(RayTracer, BareLoopTracesTheSameRaysAsTheRenderer) {
         config.layers = layers;
         TraceStats stats;
         tracer.render(config, &stats);
-        const TraceStats bare = tracer.traceBare(config);
+        const TraceStats bare = traceBare(tracer, config).stats;
         EXPECT_EQ(bare.rays.primary, stats.rays.primary);
         EXPECT_EQ(bare.rays.shadow, stats.rays.shadow);
         EXPECT_EQ(bare.rays.reflection, stats.rays.reflection);
@@ -589,6 +590,25 @@ TEST(RayTracer, BareLoopTracesTheSameRaysAsTheRenderer) {
         EXPECT_GT(stats.rays.shadow, 0u);
         EXPECT_GT(stats.rays.reflection, 0u);
     }
+}
+
+TEST(RayTracer, TimedRenderTracesTheRenderersRaysAndSharesOutItsSecondsByKind) {
+    const Scene scene = makeDemoScene(40, 30);
+    const Tracer tracer(scene, 1);
+    TraceStats stats;
+    tracer.render({}, &stats);
+    const TimedRun timed = renderTimed(tracer, {});
+    EXPECT_EQ(timed.stats.rays.total(), stats.rays.total());
+    EXPECT_GT(timed.phases.primary, 0.0);
+    EXPECT_GT(timed.phases.shadow, 0.0);
+    EXPECT_GT(timed.phases.reflection, 0.0);
+    EXPECT_EQ(timed.phases.virtualRays, 0.0);
+    const double sum = timed.phases.primary + timed.phases.shadow + timed.phases.reflection +
+                       timed.phases.virtualRays;
+    EXPECT_NEAR(sum, timed.stats.renderSeconds, 1e-6 * timed.stats.renderSeconds);
+    EXPECT_EQ(buildSeconds(tracer), stats.buildSeconds);
+    EXPECT_GT(embreeBytes(tracer), 0u);
+    EXPECT_GE(embreePeakBytes(tracer), embreeBytes(tracer));
 }
 
 TEST(RayTracer, RefusesAnInvalidSceneWhenTheTracerIsMade) {
