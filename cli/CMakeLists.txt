@@ -6,6 +6,7 @@ add_executable(stencilref
     bench_raster.cpp
     trace.cpp
     bench_trace.cpp
+    bench_scene.cpp
     progress.cpp
     util.cpp
 )

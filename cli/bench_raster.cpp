@@ -11,9 +11,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "cli/bench_scene.h"
 #include "cli/commands.h"
 #include "raster/raster.h"
-#include "scenes/meshes.h"
 
 namespace stencilref::cli {
 namespace {
@@ -57,7 +57,7 @@ Command addBenchRasterCommand(CLI::App& bench) {
         ->type_name("FILE");
 
     return {sub, [o] {
-                const scenes::Scene scene = scenes::makeBenchScene(o->teapot);
+                const scenes::Scene scene = makeBenchScene(o->teapot);
                 raster::Rasterizer rasterizer(scene, o->threads);
 
                 std::vector<Series> series(3);

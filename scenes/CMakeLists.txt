@@ -1,6 +1,5 @@
 # scenes: the scene model, its JSON format, the D3DX matrices, textures and built-in meshes.
 add_library(stencilref_scenes
-    bench_scene.cpp
     camera.cpp
     matrices.cpp
     meshes.cpp

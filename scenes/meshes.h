@@ -52,12 +52,3 @@ Mesh transformMesh(const Mesh& mesh, const glm::mat4& m);
 void dropDegenerateTriangles(Mesh& mesh);
 
 }  // namespace stencilref::scenes
-
-namespace stencilref::scenes {
-
-/// The heavy benchmark scene shared by `bench trace` and `bench raster`: a teapot of
-/// `teapotSubdivisions` per patch side (125 gives about one million triangles) on a receiver
-/// ground grid, a mirror quad behind it, one point light that casts shadows; 1920 × 1080.
-Scene makeBenchScene(int teapotSubdivisions = 125);
-
-}  // namespace stencilref::scenes

@@ -6,6 +6,6 @@ stencilref_add_test(raytrace
     trace_cli_test.cpp
 )
 target_link_libraries(raytrace_test PRIVATE stencilref::raytrace embree TBB::tbb
-                                            OpenImageIO::OpenImageIO)
+                                            OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 # As raytrace itself: the shading test compares float with SIMD lanes bit for bit.
 target_compile_options(raytrace_test PRIVATE -ffp-contract=off)

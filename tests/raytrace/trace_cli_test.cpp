@@ -1,5 +1,5 @@
-// `stencilref trace` as a user meets it: bad arguments exit 2 with a message that names the
-// problem; a good run writes the image, its AOVs and the JSON figures.
+// `stencilref trace` and `bench trace` as a user meets them: bad arguments exit 2 with a message
+// that names the problem; a good run writes the image, its AOVs and the JSON figures.
 
 #include <filesystem>
 #include <fstream>
@@ -7,6 +7,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/aov.h"
 #include "core/image.h"
@@ -96,6 +97,37 @@ TEST(TraceCli, WritesTheImageWithAovsAndTheJsonFigures) {
     text << std::ifstream(json).rdbuf();
     EXPECT_NE(text.str().find("\"mrays_per_second\""), std::string::npos) << text.str();
     EXPECT_NE(text.str().find("\"width\": 32"), std::string::npos) << text.str();
+}
+
+TEST(BenchTraceCli, WritesItsFiguresAsJsonWithCamelCaseKeys) {
+    const std::string scene = writeTinyScene();
+    const auto json = scratch("tiny-bench.json");
+    std::filesystem::remove(json);
+    const CliRun r = run("bench trace " + scene + " --repeat 1 --json " + json.string());
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("ratio ours / bare"), std::string::npos) << r.out;
+    std::ifstream in(json);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j.at("width"), 32);
+    EXPECT_EQ(j.at("rays").at("primary"), 32 * 24);
+    ASSERT_EQ(j.at("runs").size(), 4u);  // 1 and 2 threads, without and with layers
+    for (const nlohmann::json& m : j.at("runs")) {
+        EXPECT_GT(m.at("oursMraysPerSecond").at("frame").get<double>(), 0.0) << m;
+        EXPECT_GT(m.at("bareMraysPerSecond").at("frame").get<double>(), 0.0) << m;
+    }
+    EXPECT_GT(j.at("buildSeconds").at("oneThread").get<double>(), 0.0);
+    EXPECT_GT(j.at("ratioOursOverBareTwoThreads").get<double>(), 0.0);
+    // camelCase throughout: no key spelt with an underscore.
+    const auto checkKeys = [](const nlohmann::json& value, const auto& self) -> void {
+        if (value.is_array())
+            for (const nlohmann::json& item : value) self(item, self);
+        if (!value.is_object()) return;
+        for (const auto& [key, item] : value.items()) {
+            EXPECT_EQ(key.find('_'), std::string::npos) << key;
+            self(item, self);
+        }
+    };
+    checkKeys(j, checkKeys);
 }
 
 }  // namespace
