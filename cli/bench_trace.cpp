@@ -1,5 +1,5 @@
 // `stencilref bench trace [SCENE]`: the ray tracer's throughput against a bare Embree loop that
-// traces exactly the same rays (raytrace/bench.h), measured in one process.
+// traces exactly the same rays (raytrace/bench.h), measured in one process (docs/performance.md).
 
 #include <sys/resource.h>
 

@@ -1,6 +1,6 @@
 #pragma once
-/// Benchmark instrumentation of the ray tracer, for `stencilref bench trace`: the renderer with
-/// each kind of ray timed, a bare Embree loop that traces exactly the
+/// Benchmark instrumentation of the ray tracer, for `stencilref bench trace` (docs/performance.md):
+/// the renderer with each kind of ray timed, a bare Embree loop that traces exactly the
 /// renderer's rays and nothing else, and the Embree build and memory figures. Rendering needs
 /// none of it (raytrace/raytrace.h).
 

@@ -75,8 +75,7 @@ void HitShader::shadeHits(const RTCRayHit* rayhits, const Path* paths, int n, in
         if (object.perfectMirror && paths[i].depth < maxDepth) continue;
         if (object.simd) {
             // Fetch the hit's triangle now, non-temporally: it is read once, and the BVH needs
-            // the caches more (measured: +0.01 in bench trace's ratio; the same for the normals
-            // measured worse).
+            // the caches more (docs/performance.md).
             _mm_prefetch(reinterpret_cast<const char*>(&object.triangles[rh.hit.primID]),
                          _MM_HINT_NTA);
             fast[fastCount++] = i;

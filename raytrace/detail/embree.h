@@ -166,7 +166,7 @@ private:
 // ---- Ray set-up shared by the renderer and the bare benchmark loop ----
 
 inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
-/// Tiles are 8 × 8 pixels, traced in 4 × 4 block order (EMBREE-NOTES.md).
+/// Tiles are 8 × 8 pixels, traced in 4 × 4 block order (docs/performance.md says why).
 inline constexpr int kTileSize = 8;
 inline constexpr int kTilePixels = kTileSize * kTileSize;
 

@@ -77,9 +77,8 @@ struct PendingShadow {
     glm::vec3 weighted;  ///< throughput × lit colour
 };
 
-/// Per-thread scratch memory of the tile loop. The order of the members was measured: with the
-/// colour sample planes after aovPath the bare loop ran 5 % slower and the renderer no faster
-/// (by the look of it, cache-set or 4 KiB-alias conflicts with the ray arrays).
+/// Per-thread scratch memory of the tile loop. The order of the members is measured
+/// (docs/performance.md): keep it.
 struct TileScratch {
     Path paths[kTilePixels];
     Path nextPaths[kTilePixels];
