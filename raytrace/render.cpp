@@ -201,7 +201,8 @@ private:
                          const ObjectInfo& mirror) const {
         int n = 0;
         m_steps.forEachCameraRay(region, offset, [&](int pixel, const glm::vec3& dir) {
-            Path p = m_steps.startCameraPath(dir, pixel);
+            Path& p = scratch.paths[n];
+            m_steps.startCameraPath(p, dir, pixel);
             const VirtualRay ray = virtualRay(m_scene.camera.eye, dir, mirror.planeNormal,
                                               mirror.planeD, p.nearLength, p.farLength);
             if (ray.segment.empty()) {
@@ -212,7 +213,7 @@ private:
             p.dir = ray.dir;
             p.tnear = ray.segment.tnear;
             p.tfar = ray.segment.tfar;
-            scratch.paths[n++] = p;
+            ++n;
         });
         return n;
     }

@@ -238,11 +238,12 @@ public:
     const scenes::CameraRays& cameraRays() const { return m_rays; }
     bool layers() const { return m_layers; }
 
-    /// A camera path of pixel `pixel` of the pair along unit direction `dir`, from the eye over
-    /// [near, far] (a virtual image sets its own origin and range).
-    Path startCameraPath(const glm::vec3& dir, int pixel) const {
+    /// Sets `p` to the camera path of pixel `pixel` of the pair along unit direction `dir`, from
+    /// the eye over [near, far] (a virtual image sets its own origin and range). Written in
+    /// place: a Path built on the stack and copied is stored as scalars and reloaded as vectors,
+    /// a store-forwarding stall per ray.
+    void startCameraPath(Path& p, const glm::vec3& dir, int pixel) const {
         const float cosPrimary = glm::dot(dir, m_rays.forward());
-        Path p;
         p.nearLength = m_camera.nearClip / cosPrimary;
         p.farLength = m_camera.farClip / cosPrimary;
         p.cosPrimary = cosPrimary;
@@ -254,7 +255,6 @@ public:
         p.dir = dir;
         p.tnear = p.nearLength;
         p.tfar = p.farLength;
-        return p;
     }
 
     /// Calls `visit(pixel, dir)` for the pixels of `region` in 4 × 4 block order with the unit
@@ -275,7 +275,7 @@ public:
     int makeCameraPaths(TileScratch& scratch, const TileRegion& region, glm::vec2 offset) const {
         int n = 0;
         forEachCameraRay(region, offset, [&](int pixel, const glm::vec3& dir) {
-            scratch.paths[n++] = startCameraPath(dir, pixel);
+            startCameraPath(scratch.paths[n++], dir, pixel);
         });
         return n;
     }
