@@ -11,10 +11,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "cli/bench_scene.h"
 #include "cli/commands.h"
 #include "raster/bench.h"
 #include "raster/raster.h"
-#include "scenes/meshes.h"
 
 namespace stencilref::cli {
 namespace {
@@ -69,7 +69,7 @@ void timeFrame(raster::BenchRasterizer& rasterizer, Series& s, bool record) {
 }
 
 int runBenchRaster(const BenchRasterOptions& o) {
-    const scenes::Scene scene = scenes::makeBenchScene(o.teapot);
+    const scenes::Scene scene = makeBenchScene(o.teapot);
     raster::BenchRasterizer rasterizer(scene, o.threads);
     std::vector<Series> series = makeSeries();
     for (Series& s : series) s.config.threads = o.threads;

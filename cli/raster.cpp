@@ -24,13 +24,6 @@ namespace {
 /// A sanity bound on `--threads`, which no library limit covers (scenes/limits.h has none).
 constexpr int kMaxRasterThreads = 1024;
 
-/// One pass of the frame and its time.
-struct PassFigure {
-    std::string name;  ///< raster::PassTiming's name ("scene", "mirror1.reflect", ...)
-    double ms = 0.0;   ///< milliseconds
-};
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PassFigure, name, ms)
-
 /// `raster --json`: the settings of the frame, what rendered it and its times.
 struct RasterResult {
     std::string scene;                 ///< the scene file as given
@@ -38,17 +31,16 @@ struct RasterResult {
     std::optional<std::string> png;    ///< the PNG also written, or null
     int width = 0;                     ///< pixels
     int height = 0;                    ///< pixels
-    std::string variant;               ///< "stencil" or "naive"
+    std::string variant;               ///< raster::variantName of the protections
     std::vector<std::string> toggles;  ///< the protections turned off ("no-clip-plane", ...)
     int spp = 0;
     double ms = 0.0;  ///< milliseconds, from the context's creation to the read-back's end
     std::string glRenderer;
     std::string glVersion;
     std::map<std::string, std::string> metadata;  ///< the image's metadata (docs/aov.md)
-    std::vector<PassFigure> passes;               ///< in the order drawn
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(RasterResult, scene, output, png, width, height, variant,
-                                   toggles, spp, ms, glRenderer, glVersion, metadata, passes)
+                                   toggles, spp, ms, glRenderer, glVersion, metadata)
 
 }  // namespace
 
@@ -138,8 +130,6 @@ int runRaster(const RasterOptions& options) {
         r.glRenderer = rasterizer.glInfo().renderer;
         r.glVersion = rasterizer.glInfo().version;
         r.metadata = image.metadata();
-        for (const raster::PassTiming& t : rasterizer.passTimings())
-            r.passes.push_back({t.name, t.ms});
         writeJsonOutput(options.json, r);
     }
     return 0;

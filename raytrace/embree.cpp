@@ -1,5 +1,6 @@
 // The Embree side of the ray tracer: the device and its callbacks, the filter functions, the
-// scene build (one triangle geometry per object, geometry id = objectId - 1) and the tile loop.
+// scene build (one triangle geometry per object, geometry id = objectId - 1) and the tile-pair
+// scheduler that both tile loops run on.
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +14,7 @@
 
 #include "core/error.h"
 #include "raytrace/detail/embree.h"
+#include "scenes/limits.h"
 #include "scenes/matrices.h"
 
 namespace stencilref::raytrace {
@@ -153,17 +155,6 @@ int resolveThreads(int requested) {
     return std::max(1, cores);
 }
 
-void WorkerTotals::fillPhaseSeconds(TraceStats& stats, double wallSeconds) const {
-    std::uint64_t sum = 0;
-    for (int i = 0; i < kPhaseCount; ++i) sum += clock.ticks[i];
-    if (sum == 0) return;
-    auto share = [&](int phase) { return wallSeconds * double(clock.ticks[phase]) / double(sum); };
-    stats.primarySeconds = share(kPhasePrimary);
-    stats.shadowSeconds = share(kPhaseShadow);
-    stats.reflectionSeconds = share(kPhaseReflection);
-    stats.virtualSeconds = share(kPhaseVirtual);
-}
-
 void forEachTilePair(int width, int height, int threads, const std::function<void(float)>& progress,
                      const std::function<void(int, int)>& pairBody) {
     const int tilesX = (width + kTileSize - 1) / kTileSize;
@@ -220,14 +211,12 @@ float sceneDiagonal(const scenes::Scene& scene) {
 Tracer::Tracer(const scenes::Scene& scene, int threads) : m_impl(std::make_unique<Impl>()) {
     using namespace detail;
     Impl& s = *m_impl;
+    // Validated once here; the tile loop trusts the scene's indices and per-vertex attributes.
+    scenes::validateScene(scene, scene.path.string());
     s.scene = &scene;
     s.epsilon = kEpsilonRelative * sceneDiagonal(scene);
     s.buildThreads = resolveThreads(threads);
     if (scene.shadow) {
-        if (scene.shadow->light < 0 || std::size_t(scene.shadow->light) >= scene.lights.size())
-            throw Error(scene.path.string(), "/shadow/light",
-                        fmt::format("shadow light {} does not exist ({} lights)",
-                                    scene.shadow->light, scene.lights.size()));
         s.shadowLight = &scene.lights[std::size_t(scene.shadow->light)];
         s.shadowAlpha = scene.shadow->alpha;
     }
@@ -248,9 +237,6 @@ Tracer::Tracer(const scenes::Scene& scene, int threads) : m_impl(std::make_uniqu
         const scenes::Object& object = scene.objects[i];
         ObjectInfo& info = s.objects[i];
         info.mesh = &object.mesh;
-        if (object.material < 0 || std::size_t(object.material) >= scene.materials.size())
-            throw Error(scene.path.string(), fmt::format("/objects/{}/material", i),
-                        fmt::format("material {} does not exist", object.material));
         info.material = &scene.materials[std::size_t(object.material)];
         info.mirror = object.mirror;
         info.receiver = object.receiver;
@@ -296,20 +282,12 @@ Tracer::Tracer(const scenes::Scene& scene, int threads) : m_impl(std::make_uniqu
 
 Tracer::~Tracer() = default;
 
-double Tracer::buildSeconds() const { return m_impl->buildSeconds; }
-std::size_t Tracer::embreeBytes() const { return m_impl->device.bytes(); }
-std::size_t Tracer::embreePeakBytes() const { return m_impl->device.peakBytes(); }
 float Tracer::epsilon() const { return m_impl->epsilon; }
 
 std::string embreeVersion() { return RTC_VERSION_STRING; }
 
 void validateConfig(const TraceConfig& config) {
-    if (config.spp < 1 || config.spp > 4096)
-        throw Error("", fmt::format("--spp must be in 1..4096, got {}", config.spp));
-    if (config.maxDepth < 0 || config.maxDepth > 64)
-        throw Error("", fmt::format("--max-depth must be in 0..64, got {}", config.maxDepth));
-    if (config.threads < 0)
-        throw Error("", fmt::format("--threads must be >= 0, got {}", config.threads));
+    scenes::checkRenderLimits({config.spp, config.maxDepth, config.threads});
 }
 
 }  // namespace stencilref::raytrace

@@ -42,12 +42,12 @@ inline constexpr int kMaxShadowLayers = 32;
 
 /// What to render and how.
 struct TraceConfig {
-    int spp = 1;       ///< samples per pixel, 1..4096 (scenes::sampleOffsets)
-    int maxDepth = 4;  ///< mirror reflections allowed, 0..64; spent: the mirror shows its surface
-    int threads = 0;   ///< worker threads; 0 = all cores
+    int spp = 1;  ///< samples per pixel, 1..scenes::kMaxSpp (scenes::sampleOffsets)
+    /// Mirror reflections allowed, 0..scenes::kMaxMirrorDepth; spent: the mirror shows its surface.
+    int maxDepth = 4;
+    int threads = 0;      ///< worker threads; 0 = all cores
     bool layers = false;  ///< compute the `shadowLayers` channel (a full hit list per shadow ray)
     bool virtualImages = false;  ///< add `virtual<id>.R/G/B` for every mirror
-    bool timePhases = false;     ///< benchmarks: fill TraceStats' per-kind seconds (costs ~1 %)
     /// Called with the finished fraction in [0, 1], never concurrently, non-decreasing, from
     /// whichever thread finished a tile; may be empty.
     std::function<void(float)> progress;
@@ -69,15 +69,8 @@ struct TraceStats {
     int height = 0;
     int threads = 0;  ///< worker threads used
     RayCounts rays;
-    double buildSeconds = 0.0;   ///< building the Embree scene (the Tracer's, once)
-    double renderSeconds = 0.0;  ///< wall-clock time of the render, build excluded
-    /// With TraceConfig::timePhases: wall-clock seconds attributed to each kind of ray (its
-    /// generation, tracing and the work on its hits), pro rata of the time measured in each
-    /// phase over all threads; they add up to about renderSeconds.
-    double primarySeconds = 0.0;
-    double shadowSeconds = 0.0;
-    double reflectionSeconds = 0.0;
-    double virtualSeconds = 0.0;
+    double buildSeconds = 0.0;    ///< building the Embree scene (the Tracer's, once)
+    double renderSeconds = 0.0;   ///< wall-clock time of the render, build excluded
     std::size_t embreeBytes = 0;  ///< memory Embree holds (BVH and its vertex copies)
 
     /// Millions of rays per second over the whole render.
@@ -90,8 +83,9 @@ struct TraceStats {
 /// The scene must outlive the Tracer (its meshes, materials and textures are read in place).
 class Tracer {
 public:
-    /// Builds the Embree scene (one triangle geometry per object, geometry id = objectId - 1)
-    /// with `threads` worker threads (0 = all cores). Throws stencilref::Error when Embree fails.
+    /// Validates the scene (scenes::validateScene), then builds the Embree scene (one triangle
+    /// geometry per object, geometry id = objectId - 1) with `threads` worker threads (0 = all
+    /// cores). Throws stencilref::Error for an invalid scene or when Embree fails.
     explicit Tracer(const scenes::Scene& scene, int threads = 0);
     ~Tracer();
     Tracer(const Tracer&) = delete;
@@ -101,21 +95,13 @@ public:
     /// Throws stencilref::Error for a bad config or an Embree failure.
     Image render(const TraceConfig& config, TraceStats* stats = nullptr) const;
 
-    /// Benchmarks: traces exactly the rays render() traces for `config` (same queries, same
-    /// filters, same tiles and streams) and does nothing else: no shading, no AOVs, one float
-    /// per pixel written. `config.layers` picks the layered shadow query; colour-only details
-    /// (spp weights, textures) do not change the rays. Returns the figures of that run.
-    TraceStats traceBare(const TraceConfig& config) const;
-
-    /// Seconds the build took.
-    double buildSeconds() const;
-    /// Bytes Embree holds now, and the most it held (its memory monitor).
-    std::size_t embreeBytes() const;
-    std::size_t embreePeakBytes() const;
     /// The ray-origin epsilon in world units (kEpsilonRelative × the scene's diagonal).
     float epsilon() const;
 
+    /// The Embree scene and the tables the tile loop reads (raytrace/detail/embree.h), for this
+    /// library's own translation units (the benchmark entry points of raytrace/bench.h).
     struct Impl;
+    const Impl& impl() const { return *m_impl; }
 
 private:
     std::unique_ptr<Impl> m_impl;
@@ -124,7 +110,8 @@ private:
 /// Builds a Tracer and renders once; `stats->buildSeconds` includes the build.
 Image trace(const scenes::Scene& scene, const TraceConfig& config, TraceStats* stats = nullptr);
 
-/// Checks a config (spp 1..4096, maxDepth 0..64, threads >= 0); throws stencilref::Error.
+/// Checks a config against scenes::checkRenderLimits (spp 1..kMaxSpp, maxDepth
+/// 0..kMaxMirrorDepth, threads >= 0); throws stencilref::Error naming the setting.
 void validateConfig(const TraceConfig& config);
 
 /// The Embree version string this library was compiled with, e.g. "3.13.5".

@@ -176,9 +176,9 @@ TEST(Cli, RasterJsonKeysAreCamelCase) {
     EXPECT_EQ(j["toggles"], nlohmann::json::array({"no-clip-plane"}));
     EXPECT_TRUE(j["glRenderer"].is_string());
     EXPECT_EQ(j["metadata"]["renderer"], "raster");
-    ASSERT_TRUE(j["passes"].is_array());
-    ASSERT_FALSE(j["passes"].empty());
-    EXPECT_TRUE(j["passes"][0]["ms"].is_number());
+    EXPECT_EQ(j["variant"], "no-clip-plane");
+    // Pass timings are bench raster's: without a glFinish per pass they would mislead.
+    EXPECT_FALSE(j.contains("passes"));
 }
 
 TEST(Cli, RasterMissingSceneExitsTwoNamingTheFile) {
