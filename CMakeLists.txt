@@ -47,6 +47,7 @@ add_subdirectory(scenes)
 add_subdirectory(raytrace)
 add_subdirectory(raster)
 add_subdirectory(compare)
+add_subdirectory(validate)
 add_subdirectory(cli)
 add_subdirectory(examples)
 

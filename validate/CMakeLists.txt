@@ -1,0 +1,10 @@
+# validate: the validation suite, its expectations and the CI report (validate/validate.h,
+# validate/report.h).
+add_library(stencilref_validate
+    report.cpp
+)
+add_library(stencilref::validate ALIAS stencilref_validate)
+target_link_libraries(stencilref_validate
+    PUBLIC stencilref::core stencilref::scenes
+    PRIVATE stencilref::compare stencilref::raster stencilref::raytrace nlohmann_json::nlohmann_json
+            fmt::fmt TBB::tbb stencilref::warnings)
