@@ -81,6 +81,13 @@ std::size_t budgetPixels(double percent, std::size_t pixels) {
 
 std::string percentText(double percent) { return fmt::format("{:g} %", percent); }
 
+/// Whether `cls` fails the verdict without a budget of its own.
+bool hasNoBudget(ArtifactClass cls) {
+    return cls == ArtifactClass::Nonfinite || cls == ArtifactClass::MirrorLeak ||
+           cls == ArtifactClass::DoubleBlend || cls == ArtifactClass::ShadowOverhang ||
+           cls == ArtifactClass::FalseShadow;
+}
+
 /// Decides status and reason from the metrics and the classes.
 void decideVerdict(CompareResult& r, const CompareConfig& c) {
     const Metrics& m = r.metrics;
@@ -89,10 +96,8 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
     if (r.diagnosis.ran) {
         const Diagnosis& d = r.diagnosis;
         const auto count = [&](ArtifactClass cls) { return d.of(cls).pixels; };
-        for (const ArtifactClass cls :
-             {ArtifactClass::Nonfinite, ArtifactClass::MirrorLeak, ArtifactClass::DoubleBlend,
-              ArtifactClass::ShadowOverhang, ArtifactClass::FalseShadow})
-            if (count(cls) > 0)
+        for (int k = 1; k <= kClassCount; ++k)
+            if (const auto cls = ArtifactClass(k); hasNoBudget(cls) && count(cls) > 0)
                 failures.push_back(fmt::format("{} {}", count(cls), className(cls)));
         const std::size_t edgeBudget = budgetPixels(c.edgeBudget, m.pixels);
         if (count(ArtifactClass::Edge) > edgeBudget)
@@ -220,6 +225,31 @@ std::vector<VirtualImage> virtualImages(const Image& image) {
 }
 
 }  // namespace detail
+
+std::vector<ArtifactClass> failingClasses(const CompareResult& result,
+                                          const CompareConfig& config) {
+    std::vector<ArtifactClass> failing;
+    const Diagnosis& d = result.diagnosis;
+    if (!d.ran) return failing;
+    const std::size_t pixels = result.metrics.pixels;
+    const std::size_t edgeBudget = budgetPixels(config.edgeBudget, pixels);
+    const std::size_t budget = budgetPixels(config.failPercent.value_or(0.1), pixels);
+    for (int k = 1; k <= kClassCount; ++k) {
+        const auto cls = ArtifactClass(k);
+        std::size_t count = d.of(cls).pixels;
+        bool fails = false;
+        if (hasNoBudget(cls))
+            fails = count > 0;
+        else if (cls == ArtifactClass::Edge)
+            fails = count > edgeBudget;
+        else if (cls == ArtifactClass::Other)
+            fails = d.undiagnosedPixels > 0 || count - d.undiagnosedPixels > budget;
+        else
+            fails = count > budget;
+        if (fails) failing.push_back(cls);
+    }
+    return failing;
+}
 
 CompareResult compare(const Image& reference, const Image& test, const CompareConfig& config) {
     checkConfig(config);

@@ -243,6 +243,12 @@ struct CompareResult {
 /// differ" is a result, never an error.
 CompareResult compare(const Image& reference, const Image& test, const CompareConfig& config);
 
+/// The classes that, each on its own, fail the verdict of `result` (made with `config`): a class
+/// without a budget with any pixel, `edge` beyond the edge budget, and each of
+/// `reflection_mismatch`, `missing_shadow` and `other` beyond the fail percentage by itself. In
+/// class order; empty without a diagnosis.
+std::vector<ArtifactClass> failingClasses(const CompareResult& result, const CompareConfig& config);
+
 /// |reference − test| × scale as a heat map (black, red, yellow, white as the difference grows
 /// to 1), the largest over the compared colour channels, in the config's space; nonfinite pixels
 /// are magenta. Colour planes hold linear values, so writeImage's PNG shows the map's colours.

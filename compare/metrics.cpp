@@ -87,7 +87,7 @@ private:
     }
 
     simd::vfloat4 encodePlane(const simd::vfloat4& v, int c) const {
-        return m_in.encoder.srgb() && c < 3 ? OIIO::linear_to_sRGB(v) : v;
+        return m_in.encoder.srgb() && c < 3 ? displaySrgb(v) : v;
     }
 
     bool group(std::size_t i, std::size_t begin) {

@@ -42,9 +42,16 @@ inline ColourPlanes colourPlanes(const Image& image, bool alpha) {
     return p;
 }
 
-/// Turns stored linear values into the compared space: R, G, B through OpenImageIO's vectorised
-/// sRGB transfer function (within 1e-5 of the exact curve) when comparing in sRGB, A always
-/// raw (coverage is not colour).
+/// What a display shows of linear values: clamped to [0, 1], as every 8-bit encoder does, then
+/// through OpenImageIO's vectorised sRGB transfer function (within 1e-5 of the exact curve). An
+/// over-bright reference thus agrees with the PNG screenshot of the same frame.
+inline simd::vfloat4 displaySrgb(const simd::vfloat4& linear) {
+    return OIIO::linear_to_sRGB(
+        simd::min(simd::max(linear, simd::vfloat4::Zero()), simd::vfloat4::One()));
+}
+
+/// Turns stored linear values into the compared space: R, G, B as a display shows them
+/// (displaySrgb) when comparing in sRGB, A always raw (coverage is not colour).
 class Encoder {
 public:
     explicit Encoder(Space space) : m_srgb(space == Space::Srgb) {}
@@ -52,7 +59,7 @@ public:
     simd::vfloat4 encode(const simd::vfloat4& linear) const {
         if (!m_srgb) return linear;
         const simd::vbool4 colourLane(true, true, true, false);
-        return simd::select(colourLane, OIIO::linear_to_sRGB(linear), linear);
+        return simd::select(colourLane, displaySrgb(linear), linear);
     }
     bool srgb() const { return m_srgb; }
 

@@ -543,5 +543,48 @@ TEST(Diagnosis, SameClassesForOneAndThreeThreads) {
                   b.diagnosis.classes[std::size_t(c)].pixels);
 }
 
+/// A diagnosed result of 100 × 100 pixels with `pixels` in each class.
+CompareResult diagnosedWith(std::initializer_list<std::pair<ArtifactClass, std::size_t>> pixels) {
+    CompareResult r;
+    r.metrics.pixels = 10000;
+    r.diagnosis.ran = true;
+    for (int k = 1; k <= kClassCount; ++k) r.diagnosis.classes[k - 1].cls = ArtifactClass(k);
+    for (const auto& [cls, n] : pixels) r.diagnosis.classes[std::size_t(cls) - 1].pixels = n;
+    return r;
+}
+
+TEST(Diagnosis, FailingClassesAreThoseOverTheirOwnBudget) {
+    // 10000 pixels: the edge budget 0.5 % is 50 pixels, the fail percentage 0.1 % is 10.
+    const CompareConfig config;
+    const CompareResult r = diagnosedWith({{ArtifactClass::MirrorLeak, 1},
+                                           {ArtifactClass::Edge, 50},
+                                           {ArtifactClass::ReflectionMismatch, 11},
+                                           {ArtifactClass::MissingShadow, 10},
+                                           {ArtifactClass::Other, 10}});
+    EXPECT_EQ(
+        failingClasses(r, config),
+        (std::vector<ArtifactClass>{ArtifactClass::MirrorLeak, ArtifactClass::ReflectionMismatch}));
+
+    const CompareResult edges = diagnosedWith({{ArtifactClass::Edge, 51}});
+    EXPECT_EQ(failingClasses(edges, config), std::vector<ArtifactClass>{ArtifactClass::Edge});
+
+    // Each of the shared-budget classes alone within 10 pixels, together over: the verdict
+    // fails but no class does on its own.
+    CompareConfig loose;
+    loose.failPercent = 1.0;  // 100 pixels
+    const CompareResult shared =
+        diagnosedWith({{ArtifactClass::ReflectionMismatch, 60}, {ArtifactClass::Other, 60}});
+    EXPECT_EQ(failingClasses(shared, loose), std::vector<ArtifactClass>{});
+}
+
+TEST(Diagnosis, UndiagnosedOtherPixelsFailWithoutABudget) {
+    CompareResult r = diagnosedWith({{ArtifactClass::Other, 3}});
+    r.diagnosis.undiagnosedPixels = 1;
+    EXPECT_EQ(failingClasses(r, {}), std::vector<ArtifactClass>{ArtifactClass::Other});
+    CompareResult noDiagnosis;
+    noDiagnosis.metrics.pixels = 100;
+    EXPECT_EQ(failingClasses(noDiagnosis, {}), std::vector<ArtifactClass>{});
+}
+
 }  // namespace
 }  // namespace stencilref::compare

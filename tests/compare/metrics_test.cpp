@@ -133,6 +133,19 @@ TEST(Metrics, LinearSpaceMeasuresTheStoredValues) {
     EXPECT_NEAR(r.metrics.maxError.reference, 0.2, 1e-7);
 }
 
+TEST(Metrics, SrgbComparesWhatADisplayShowsOfOverBrightValues) {
+    // A reference at linear 1.5 and its PNG screenshot (1.0, all an 8-bit encoder keeps) look
+    // the same: white. Linear space still sees the difference of 0.5.
+    Image ref(4, 4, {1.5f, 0.5f, -0.25f});
+    Image screenshot(4, 4, {1.0f, 0.5f, 0.0f});
+    EXPECT_EQ(compare(ref, screenshot, {}).metrics.pixelsOverWarn, 0u);
+    CompareConfig linear;
+    linear.space = Space::Linear;
+    const CompareResult r = compare(ref, screenshot, linear);
+    EXPECT_EQ(r.metrics.pixelsOverFail, 16u);
+    EXPECT_NEAR(r.metrics.maxError.value, 0.5, 1e-7);
+}
+
 TEST(Metrics, AWarnOnlyDifferenceWarnsAndExitsZero) {
     Image ref = srgbImage(16, 16, 0.3f, 0.6f, 0.9f);
     Image test = ref;
