@@ -1,5 +1,6 @@
 // The protection table (docs/technique.md, "The protections") and the names derived from it.
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,25 @@ std::string variantName(const Protections& protections) {
     for (const std::string& toggle : protections.disabledNames())
         name += (name.empty() ? "" : ",") + toggle;
     return name;
+}
+
+std::optional<Protections> protectionsFromName(std::string_view name) {
+    if (name == "stencil") return Protections{};
+    if (name == "naive") return Protections::naive();
+    if (name.empty()) return std::nullopt;
+    Protections protections;
+    while (!name.empty()) {
+        const std::size_t comma = name.find(',');
+        const std::string_view toggle = name.substr(0, comma);
+        const auto table = protectionTable();
+        const auto row = std::find_if(table.begin(), table.end(),
+                                      [&](const ProtectionInfo& p) { return toggle == p.toggle; });
+        if (row == table.end() || !(protections.*(row->flag))) return std::nullopt;
+        protections.*(row->flag) = false;
+        name = comma == std::string_view::npos ? std::string_view{} : name.substr(comma + 1);
+        if (comma != std::string_view::npos && name.empty()) return std::nullopt;
+    }
+    return protections;
 }
 
 }  // namespace stencilref::raster

@@ -18,8 +18,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/image.h"
@@ -80,6 +82,9 @@ std::span<const ProtectionInfo> protectionTable();
 /// the three of Protections::naive() are off, else the toggles of those off joined by commas
 /// ("no-clip-plane", "no-mirror-stencil,no-cull-flip").
 std::string variantName(const Protections& protections);
+/// The protections of a variant name, the inverse of variantName: "stencil", "naive", or toggles
+/// joined by commas ("no-clip-plane,no-cull-flip"). nullopt for a name that is none of these.
+std::optional<Protections> protectionsFromName(std::string_view name);
 
 /// How to rasterize a frame.
 struct RasterConfig {

@@ -69,5 +69,26 @@ TEST(VariantName, ListsTheProtectionsOffOtherwiseInTableOrder) {
               "no-receiver-stencil,no-caster-clip");
 }
 
+TEST(Protections, NamesReadBackToTheProtectionsThatMadeThem) {
+    EXPECT_EQ(protectionsFromName("stencil"), Protections{});
+    EXPECT_EQ(protectionsFromName("naive"), Protections::naive());
+    Protections two;
+    two.clipPlane = false;
+    two.casterClip = false;
+    EXPECT_EQ(protectionsFromName("no-clip-plane,no-caster-clip"), two);
+    for (const ProtectionInfo& info : protectionTable()) {
+        Protections one;
+        one.*info.flag = false;
+        EXPECT_EQ(protectionsFromName(info.toggle), one) << info.toggle;
+        EXPECT_EQ(protectionsFromName(variantName(one)), one) << info.toggle;
+    }
+}
+
+TEST(Protections, UnknownRepeatedOrEmptyNamesAreRefused) {
+    for (const char* bad : {"", "stencil,", "no-clip", "no-clip-plane,", ",no-clip-plane",
+                            "no-clip-plane,no-clip-plane", "--no-clip-plane", "Naive"})
+        EXPECT_EQ(protectionsFromName(bad), std::nullopt) << bad;
+}
+
 }  // namespace
 }  // namespace stencilref::raster
