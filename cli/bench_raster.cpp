@@ -134,9 +134,7 @@ Command addBenchRasterCommand(CLI::App& bench) {
     sub->add_option("--repeat", o->repeat, "Timed frames per configuration (medians are printed)")
         ->check(CLI::Range(1, 100))
         ->capture_default_str();
-    sub->add_option("--threads", o->threads, "llvmpipe threads (LP_NUM_THREADS); 0 = one per core")
-        ->check(CLI::Range(0, 1024))
-        ->capture_default_str();
+    addThreadsOption(*sub, o->threads, "llvmpipe threads (LP_NUM_THREADS)");
     sub->add_option("--json", o->json,
                     "Also write the figures as JSON to FILE ('-' = stdout; default: none)")
         ->type_name("FILE");

@@ -68,6 +68,41 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options);
 /// stdout) and writes the JSON; returns 0.
 int runRaster(const RasterOptions& options);
 
+/// `stencilref validate SCENE|DIR ... --out DIR [...]`.
+struct ValidateOptions {
+    std::vector<std::string> inputs;  ///< scene files and folders
+    std::string out;                  ///< the report folder
+    int jobs = 0;                     ///< scenes in parallel, 0 = one per core
+    int threads = 0;                  ///< cores in all, 0 = every core
+    std::string shard;                ///< "i/n", or empty
+    int spp = 1;
+    std::string only;      ///< a glob over scene names, or empty
+    std::string testDir;   ///< the user's images, or empty
+    double timeout = 0.0;  ///< seconds per scene, 0 = none
+    std::string goldens;   ///< the goldens' folder, or empty (goldens/ beside each scene)
+    bool checkGoldens = false;
+    bool updateGoldens = false;
+    std::string json;  ///< also report.json's text here ("-" = stdout), or empty
+    bool quiet = false;
+};
+
+/// Registers `validate` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& options);
+/// Runs the suite, writes the report and prints a summary; returns the report's exit code.
+int runValidate(const ValidateOptions& options);
+
+/// `stencilref merge DIR ... --out DIR`.
+struct MergeOptions {
+    std::vector<std::string> shards;  ///< the shards' report folders
+    std::string out;                  ///< the merged report's folder
+    bool quiet = false;
+};
+
+/// Registers `merge` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addMergeCommand(CLI::App& app, MergeOptions& options);
+/// Joins the shards' reports and images into `out`; returns the merged report's exit code.
+int runMerge(const MergeOptions& options);
+
 /// `compare REF TEST`: the comparison and its diagnosis (cli/compare.cpp).
 Command addCompareCommand(CLI::App& app);
 
@@ -81,6 +116,10 @@ void writeTextOutput(const std::string& path, const std::string& text);
 
 /// A CLI11 validator accepting only paths ending in one of `allowed` (".exr", ...; any case).
 CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& description);
+
+/// Adds `--threads` to `sub` with the one range every subcommand takes (0..scenes::kMaxThreads,
+/// 0 = every core), `what` saying what the threads are.
+CLI::Option* addThreadsOption(CLI::App& sub, int& threads, const std::string& what);
 
 /// Whether stderr is a terminal (progress is shown only then).
 bool stderrIsTerminal();

@@ -190,9 +190,7 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o, std::string& failP
     sub.add_flag("--force", o.force,
                  "Compare images of different scenes or shadow alphas (different sampling is "
                  "never compared) (default: off)");
-    sub.add_option("--threads", o.threads, "Worker threads (0 = all cores)")
-        ->capture_default_str()
-        ->check(CLI::Range(0, 1024));
+    addThreadsOption(sub, o.threads, "Worker threads");
     sub.add_flag("--quiet", o.quiet, "Print only the verdict line (default: off)");
 }
 

@@ -21,9 +21,6 @@
 namespace stencilref::cli {
 namespace {
 
-/// A sanity bound on `--threads`, which no library limit covers (scenes/limits.h has none).
-constexpr int kMaxRasterThreads = 1024;
-
 /// `raster --json`: the settings of the frame, what rendered it and its times.
 struct RasterResult {
     std::string scene;                 ///< the scene file as given
@@ -76,10 +73,8 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
                     "the centre sample)")
         ->check(CLI::Range(1, scenes::kMaxSpp))
         ->capture_default_str();
-    sub->add_option("--threads", options.threads,
-                    "llvmpipe threads (sets LP_NUM_THREADS before the context); 0 = one per core")
-        ->check(CLI::Range(0, kMaxRasterThreads))
-        ->capture_default_str();
+    addThreadsOption(*sub, options.threads,
+                     "llvmpipe threads (sets LP_NUM_THREADS before the context)");
     sub->add_option("--json", options.json,
                     "Also write the result as JSON to FILE ('-' = stdout, then no summary line; "
                     "default: none)")

@@ -126,9 +126,7 @@ CLI::App* addTraceCommand(CLI::App& app, TraceOptions& options) {
                     "Mirror reflections per path; when spent a mirror shows its shaded surface")
         ->capture_default_str()
         ->check(CLI::Range(0, scenes::kMaxMirrorDepth));
-    sub->add_option("--threads", options.config.threads, "Worker threads (0 = all cores)")
-        ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+    addThreadsOption(*sub, options.config.threads, "Worker threads");
     sub->add_flag("--layers", options.config.layers,
                   "Add the shadowLayers channel: distinct caster surfaces towards the shadow light "
                   "(without it the channel is absent; default: off)");

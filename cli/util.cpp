@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "cli/json.h"
 #include "core/atomic_file.h"
+#include "scenes/limits.h"
 
 namespace stencilref::cli {
 
@@ -40,6 +41,12 @@ CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& 
             return fmt::format("'{}' must end in {}", value, fmt::join(allowed, " or "));
         },
         description);
+}
+
+CLI::Option* addThreadsOption(CLI::App& sub, int& threads, const std::string& what) {
+    return sub.add_option("--threads", threads, what + " (0 = every core)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, scenes::kMaxThreads));
 }
 
 bool stderrIsTerminal() { return ::isatty(STDERR_FILENO) == 1; }

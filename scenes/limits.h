@@ -21,6 +21,10 @@ inline constexpr double kMaxColour = 1e4;
 /// The most divisions on a side of a grid, and segments of a sphere.
 inline constexpr int kMaxDivisions = 4096;
 
+/// The most worker threads any option (`--threads`, `--jobs`) asks for; 0 there means every
+/// core.
+inline constexpr int kMaxThreads = 256;
+
 /// The deepest nesting of arrays and objects in a scene file.
 inline constexpr int kMaxJsonDepth = 64;
 /// The largest scene file read (meshes live in their own files).
