@@ -6,11 +6,12 @@ add_executable(stencilref
     bench_raster.cpp
     trace.cpp
     compare.cpp
+    validate.cpp
     bench_trace.cpp
     bench_scene.cpp
     progress.cpp
     util.cpp
 )
 target_link_libraries(stencilref PRIVATE
-    stencilref::scenes stencilref::core stencilref::raster stencilref::raytrace stencilref::compare CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+    stencilref::scenes stencilref::core stencilref::raster stencilref::raytrace stencilref::compare stencilref::validate CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
     stencilref::warnings)

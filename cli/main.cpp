@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
     cli::InfoOptions info;
     cli::TraceOptions trace;
     cli::RasterOptions raster;
+    cli::ValidateOptions validate;
+    cli::MergeOptions merge;
     std::vector<cli::Command> commands;
     commands.push_back({cli::addInfoCommand(app, info), [&info] { return cli::runInfo(info); }});
     commands.push_back(
@@ -35,6 +37,10 @@ int main(int argc, char** argv) {
     commands.push_back(
         {cli::addTraceCommand(app, trace), [&trace] { return cli::runTrace(trace); }});
     commands.push_back(cli::addCompareCommand(app));
+    commands.push_back({cli::addValidateCommand(app, validate),
+                        [&validate] { return cli::runValidate(validate); }});
+    commands.push_back(
+        {cli::addMergeCommand(app, merge), [&merge] { return cli::runMerge(merge); }});
     CLI::App* bench =
         app.add_subcommand("bench", "Benchmarks that print figures measured in one process");
     bench->require_subcommand(1);

@@ -2,9 +2,13 @@
 # validate/report.h).
 add_library(stencilref_validate
     report.cpp
+    report_stub.cpp
+    suite.cpp
+    expectations.cpp
 )
 add_library(stencilref::validate ALIAS stencilref_validate)
 target_link_libraries(stencilref_validate
     PUBLIC stencilref::core stencilref::scenes
     PRIVATE stencilref::compare stencilref::raster stencilref::raytrace nlohmann_json::nlohmann_json
+            OpenImageIO::OpenImageIO
             fmt::fmt TBB::tbb stencilref::warnings)

@@ -8,9 +8,12 @@ namespace stencilref::validate {
 
 const char* rowStatusName(RowStatus status) {
     switch (status) {
-        case RowStatus::Pass: return "pass";
-        case RowStatus::Fail: return "fail";
-        case RowStatus::Error: return "error";
+        case RowStatus::Pass:
+            return "pass";
+        case RowStatus::Fail:
+            return "fail";
+        case RowStatus::Error:
+            return "error";
     }
     return "error";
 }
@@ -25,9 +28,12 @@ RowStatus Report::status() const {
 
 int Report::exitCode() const {
     switch (status()) {
-        case RowStatus::Pass: return 0;
-        case RowStatus::Fail: return 1;
-        case RowStatus::Error: return 2;
+        case RowStatus::Pass:
+            return 0;
+        case RowStatus::Fail:
+            return 1;
+        case RowStatus::Error:
+            return 2;
     }
     return 2;
 }

@@ -35,7 +35,7 @@ struct ClassCount {
 struct RowMetrics {
     double meanError = 0.0;
     double maxError = 0.0;
-    int maxX = 0, maxY = 0;     ///< the max's pixel
+    int maxX = 0, maxY = 0;  ///< the max's pixel
     double rmse = 0.0;
     std::optional<double> psnr;  ///< nullopt: identical
     double p99 = 0.0;
@@ -88,15 +88,15 @@ struct GoldenCheck {
 struct ReportSettings {
     std::string toolVersion;  ///< stencilref's version
     int spp = 1;
-    bool testMode = false;      ///< --test: the user's images instead of the rasterizer's
-    std::string shard;          ///< "i/n", or empty when not sharded
+    bool testMode = false;            ///< --test: the user's images instead of the rasterizer's
+    std::string shard;                ///< "i/n", or empty when not sharded
     std::vector<std::string> scenes;  ///< every scene file of the whole suite (all shards), sorted
 };
 
 /// The machine and libraries a report was made with.
 struct Environment {
-    std::string cpu;            ///< CPU model
-    std::string isa;            ///< the instruction set the ray tracer used
+    std::string cpu;  ///< CPU model
+    std::string isa;  ///< the instruction set the ray tracer used
     std::string embreeVersion;
     std::string mesaVersion;
     std::string llvmVersion;
