@@ -2,7 +2,6 @@
 # validate/report.h).
 add_library(stencilref_validate
     report.cpp
-    report_stub.cpp
     suite.cpp
     expectations.cpp
 )
