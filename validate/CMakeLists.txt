@@ -2,6 +2,11 @@
 # validate/report.h).
 add_library(stencilref_validate
     report.cpp
+    report_html.cpp
+    report_json.cpp
+    report_junit.cpp
+    report_summary.cpp
+    report_text.cpp
 )
 add_library(stencilref::validate ALIAS stencilref_validate)
 target_link_libraries(stencilref_validate

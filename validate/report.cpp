@@ -1,8 +1,13 @@
-// The report's model: row statuses and the verdict of the whole run.
+// The report's model: row statuses and the verdict of the whole run; writing its four files.
 
 #include "validate/report.h"
 
 #include <algorithm>
+#include <fstream>
+#include <string_view>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
 
 namespace stencilref::validate {
 
@@ -30,6 +35,32 @@ int Report::exitCode() const {
         case RowStatus::Error: return 2;
     }
     return 2;
+}
+
+namespace {
+
+void writeBytes(const std::filesystem::path& path, std::string_view bytes) {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) throw Error(path.string(), "cannot write");
+}
+
+}  // namespace
+
+void writeReport(const Report& report, const std::filesystem::path& dir) {
+    const std::pair<const char*, std::string> files[] = {
+        {"report.json", reportJson(report)},
+        {"index.html", reportHtml(report)},
+        {"junit.xml", reportJunit(report)},
+        {"summary.md", reportSummary(report)},
+    };
+    OutputSet outputs;
+    for (const auto& [name, bytes] : files) outputs.add(dir / name);
+    for (const auto& [name, bytes] : files)
+        outputs.stage(dir / name,
+                      [&](const std::filesystem::path& temporary) { writeBytes(temporary, bytes); });
+    outputs.commit();
 }
 
 }  // namespace stencilref::validate

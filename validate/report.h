@@ -29,6 +29,8 @@ struct ClassCount {
     std::size_t pixels = 0;  ///< failing pixels of that class
     bool fails = false;      ///< the class, on its own, fails the verdict (beyond its budget)
     bool expected = false;   ///< the scene's expectation lists it
+
+    bool operator==(const ClassCount&) const = default;
 };
 
 /// The generic metrics of a row's comparison (sRGB, 1/255 units unless stated).
@@ -42,6 +44,8 @@ struct RowMetrics {
     std::size_t pixels = 0;
     std::size_t pixelsOverWarn = 0;
     std::size_t pixelsOverFail = 0;
+
+    bool operator==(const RowMetrics&) const = default;
 };
 
 /// The files of a row, relative to the report folder (empty when not made).
@@ -52,6 +56,8 @@ struct RowImages {
     std::string classes;    ///< the class map PNG
     std::string referenceExr;
     std::string testExr;
+
+    bool operator==(const RowImages&) const = default;
 };
 
 /// One scene × expectation set × variant.
@@ -72,6 +78,8 @@ struct Row {
     RowImages images;
     std::vector<std::string> commands;  ///< shell commands that reproduce the row
     double seconds = 0.0;               ///< wall time of the row's renders and comparison
+
+    bool operator==(const Row&) const = default;
 };
 
 /// The reference check against the goldens in the repository (`--check-goldens`).
@@ -82,6 +90,8 @@ struct GoldenCheck {
     std::string why;     ///< why the check was tolerant, when it was
     RowStatus status = RowStatus::Pass;
     std::string message;  ///< what differed, or the error
+
+    bool operator==(const GoldenCheck&) const = default;
 };
 
 /// The settings that must agree between shards of one report.
@@ -91,6 +101,8 @@ struct ReportSettings {
     bool testMode = false;      ///< --test: the user's images instead of the rasterizer's
     std::string shard;          ///< "i/n", or empty when not sharded
     std::vector<std::string> scenes;  ///< every scene file of the whole suite (all shards), sorted
+
+    bool operator==(const ReportSettings&) const = default;
 };
 
 /// The machine and libraries a report was made with.
@@ -102,6 +114,8 @@ struct Environment {
     std::string llvmVersion;
     std::string glRenderer;
     std::string openImageIOVersion;
+
+    bool operator==(const Environment&) const = default;
 };
 
 /// A whole validation run (or a merge of shards).
@@ -121,6 +135,8 @@ struct Report {
     RowStatus status() const;
     /// The exit code: 0 pass, 1 fail, 2 any error.
     int exitCode() const;
+
+    bool operator==(const Report&) const = default;
 };
 
 /// Writes index.html, report.json, junit.xml and summary.md into `dir` (which exists); each file
@@ -129,6 +145,12 @@ void writeReport(const Report& report, const std::filesystem::path& dir);
 
 /// report.json's text (also what writeReport writes).
 std::string reportJson(const Report& report);
+/// index.html's text: the page, which shows the row images by their relative paths.
+std::string reportHtml(const Report& report);
+/// junit.xml's text: one testsuite, one testcase per row and per golden check.
+std::string reportJunit(const Report& report);
+/// summary.md's text: the Markdown table for a CI job summary.
+std::string reportSummary(const Report& report);
 /// Reads a report.json. Throws stencilref::Error naming the file and JSON pointer for a file that
 /// is not one, or of another schema version.
 Report readReportJson(const std::filesystem::path& path);

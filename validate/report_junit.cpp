@@ -1,0 +1,95 @@
+// junit.xml: one testsuite, a testcase per row (classname the scene, name set/variant) and per
+// golden check; a row not as expected is a <failure> naming its classes, an error an <error>.
+
+#include <fmt/format.h>
+
+#include "validate/report.h"
+#include "validate/report_text.h"
+
+namespace stencilref::validate {
+
+using detail::xmlEscape;
+
+namespace {
+
+/// Attribute text.
+std::string attr(std::string_view text) { return xmlEscape(text, true); }
+
+/// What a failing row found, for the failure's message: its unexpected and failing classes with
+/// their counts ("unexpected mirror_leak 1234 px; double_blend 56 px over budget").
+std::string failureSummary(const Row& row) {
+    std::string out;
+    for (const ClassCount& c : row.classes) {
+        if (c.pixels == 0 && !c.expected) continue;
+        if (!out.empty()) out += "; ";
+        const char* how = c.expected ? (c.pixels == 0 ? "expected, missing" : "expected")
+                                     : "unexpected";
+        out += fmt::format("{} {} px ({}{})", c.name, c.pixels, how, c.fails ? ", fails" : "");
+    }
+    if (out.empty()) out = row.verdict.empty() ? "no classes" : "verdict " + row.verdict;
+    return row.message.empty() ? out : row.message + ": " + out;
+}
+
+/// The body of a failure or error: everything needed to see and reproduce it.
+std::string rowDetails(const Row& row) {
+    std::string out = fmt::format("scene file: {}\nreference: {}\nexpected: {}\n", row.sceneFile,
+                                  row.reference, row.expected);
+    if (!row.verdict.empty()) out += fmt::format("verdict: {}: {}\n", row.verdict, row.reason);
+    if (!row.message.empty()) out += "message: " + row.message + "\n";
+    out += "found: " + detail::foundClasses(row) + "\n";
+    if (!row.images.diff.empty()) out += "diff map: " + row.images.diff + "\n";
+    if (!row.images.classes.empty()) out += "class map: " + row.images.classes + "\n";
+    for (const std::string& command : row.commands) out += "$ " + command + "\n";
+    return out;
+}
+
+std::string rowCase(const Row& row) {
+    std::string out = fmt::format("  <testcase classname=\"{}\" name=\"{}\" time=\"{:.3f}\"",
+                                  attr(row.scene), attr(fmt::format("{}/{}", row.set, row.variant)),
+                                  row.seconds);
+    if (row.status == RowStatus::Pass) return out + "/>\n";
+    const char* tag = row.status == RowStatus::Error ? "error" : "failure";
+    const std::string message =
+        row.status == RowStatus::Error ? row.message : failureSummary(row);
+    return out + fmt::format(">\n    <{0} message=\"{1}\" type=\"{2}\">{3}</{0}>\n  </testcase>\n",
+                             tag, attr(message), row.status == RowStatus::Error ? "error" : "fail",
+                             xmlEscape(rowDetails(row)));
+}
+
+std::string goldenCase(const GoldenCheck& g) {
+    std::string out = fmt::format("  <testcase classname=\"{}\" name=\"{}\" time=\"0\"",
+                                  attr(g.scene), attr(fmt::format("golden/{}", g.set)));
+    const std::string check = g.exact ? "exact" : "tolerant: " + g.why;
+    if (g.status == RowStatus::Pass)
+        return out + fmt::format(">\n    <system-out>{}</system-out>\n  </testcase>\n",
+                                 xmlEscape(check));
+    const char* tag = g.status == RowStatus::Error ? "error" : "failure";
+    return out + fmt::format(">\n    <{0} message=\"{1}\" type=\"golden\">{2}</{0}>\n  </testcase>\n",
+                             tag, attr(g.message), xmlEscape(check + "\n" + g.message));
+}
+
+}  // namespace
+
+std::string reportJunit(const Report& report) {
+    std::size_t failures = 0, errors = 0;
+    const auto count = [&](RowStatus s) {
+        failures += s == RowStatus::Fail ? 1 : 0;
+        errors += s == RowStatus::Error ? 1 : 0;
+    };
+    for (const Row& row : report.rows) count(row.status);
+    for (const GoldenCheck& g : report.goldens) count(g.status);
+    std::string out = fmt::format(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"stencilref validate\" "
+        "tests=\"{}\" failures=\"{}\" errors=\"{}\" skipped=\"0\" time=\"{:.3f}\">\n",
+        report.rows.size() + report.goldens.size(), failures, errors, report.totalSeconds);
+    out += fmt::format("  <properties>\n    <property name=\"toolVersion\" value=\"{}\"/>\n"
+                       "    <property name=\"spp\" value=\"{}\"/>\n"
+                       "    <property name=\"shard\" value=\"{}\"/>\n  </properties>\n",
+                       attr(report.settings.toolVersion), report.settings.spp,
+                       attr(report.settings.shard));
+    for (const std::size_t i : detail::displayOrder(report.rows)) out += rowCase(report.rows[i]);
+    for (const GoldenCheck& g : report.goldens) out += goldenCase(g);
+    return out + "</testsuite>\n";
+}
+
+}  // namespace stencilref::validate

@@ -1,0 +1,81 @@
+// summary.md: a short Markdown table for a CI job's summary page, failures first, with totals.
+
+#include <fmt/format.h>
+
+#include "validate/report.h"
+#include "validate/report_text.h"
+
+namespace stencilref::validate {
+
+using detail::markdownCell;
+
+namespace {
+
+/// Passing rows listed at most; the page (index.html) has them all.
+constexpr std::size_t kMaxPassRows = 40;
+
+std::string statusCell(RowStatus status) {
+    switch (status) {
+        case RowStatus::Pass: return "✅ pass";
+        case RowStatus::Fail: return "❌ fail";
+        case RowStatus::Error: return "⚠️ error";
+    }
+    return "error";
+}
+
+std::string totalsLine(const Report& r) {
+    std::size_t pass = 0, fail = 0, error = 0;
+    for (const Row& row : r.rows)
+        (row.status == RowStatus::Pass ? pass : row.status == RowStatus::Fail ? fail : error) += 1;
+    std::string out = fmt::format("{} rows: {} error, {} fail, {} pass · {} wall, {} CPU",
+                                  r.rows.size(), error, fail, pass,
+                                  detail::formatSeconds(r.totalSeconds),
+                                  detail::formatSeconds(r.cpuSeconds));
+    if (!r.slowestScene.empty())
+        out += fmt::format(" · slowest {} ({})", markdownCell(r.slowestScene),
+                           detail::formatSeconds(r.slowestSeconds));
+    return out;
+}
+
+std::string goldensLine(const Report& r) {
+    if (r.goldens.empty()) return r.goldensUpdated ? "Goldens: updated." : "";
+    std::size_t exact = 0, bad = 0;
+    for (const GoldenCheck& g : r.goldens) {
+        exact += g.exact ? 1 : 0;
+        bad += g.status == RowStatus::Pass ? 0 : 1;
+    }
+    return fmt::format("Goldens: {} checked ({} exact, {} tolerant), {}{}.", r.goldens.size(),
+                       exact, r.goldens.size() - exact,
+                       bad == 0 ? std::string("all as stored") : fmt::format("{} not as stored", bad),
+                       r.goldensUpdated ? ", updated" : "");
+}
+
+std::string tableRow(const Row& row) {
+    return fmt::format("| {} | {} | {} | {} | {} |\n", statusCell(row.status),
+                       markdownCell(row.scene), markdownCell(row.variant),
+                       markdownCell(row.expected), markdownCell(detail::foundClasses(row)));
+}
+
+}  // namespace
+
+std::string reportSummary(const Report& report) {
+    std::string out = fmt::format("## stencilref validate: {}\n\n{}\n", rowStatusName(report.status()),
+                                  totalsLine(report));
+    const std::string goldens = goldensLine(report);
+    if (!goldens.empty()) out += "\n" + goldens + "\n";
+    if (report.rows.empty()) return out;
+    out += "\n| status | scene | variant | expected | found |\n|---|---|---|---|---|\n";
+    std::size_t passes = 0, hidden = 0;
+    for (const std::size_t i : detail::displayOrder(report.rows)) {
+        const Row& row = report.rows[i];
+        if (row.status == RowStatus::Pass && passes++ >= kMaxPassRows) {
+            ++hidden;
+            continue;
+        }
+        out += tableRow(row);
+    }
+    if (hidden > 0) out += fmt::format("\n{} more passing rows in index.html.\n", hidden);
+    return out;
+}
+
+}  // namespace stencilref::validate

@@ -1,0 +1,169 @@
+// Escaping for the report writers and the order rows are shown in.
+
+#include "validate/report_text.h"
+
+#include <algorithm>
+#include <cstdint>
+
+#include <fmt/format.h>
+
+namespace stencilref::validate::detail {
+
+namespace {
+
+constexpr std::string_view kReplacement = "\xEF\xBF\xBD";  // U+FFFD
+
+/// The length of the valid UTF-8 sequence at `text[i]`, or 0 when it is not one.
+std::size_t utf8Length(std::string_view text, std::size_t i) {
+    const auto byte = [&](std::size_t k) { return std::uint8_t(text[k]); };
+    const std::uint8_t lead = byte(i);
+    if (lead < 0x80) return 1;
+    std::size_t length = 0;
+    std::uint32_t min = 0;
+    if ((lead & 0xE0) == 0xC0) length = 2, min = 0x80;
+    else if ((lead & 0xF0) == 0xE0) length = 3, min = 0x800;
+    else if ((lead & 0xF8) == 0xF0) length = 4, min = 0x10000;
+    else return 0;
+    if (i + length > text.size()) return 0;
+    std::uint32_t code = lead & (0x7Fu >> length);
+    for (std::size_t k = 1; k < length; ++k) {
+        if ((byte(i + k) & 0xC0) != 0x80) return 0;
+        code = (code << 6) | (byte(i + k) & 0x3Fu);
+    }
+    const bool surrogate = code >= 0xD800 && code <= 0xDFFF;
+    return (code < min || code > 0x10FFFF || surrogate) ? 0 : length;
+}
+
+/// True for the control characters XML 1.0 cannot hold.
+bool xmlForbidden(char c) {
+    const auto u = std::uint8_t(c);
+    return (u < 0x20 && c != '\t' && c != '\n' && c != '\r') || u == 0x7F;
+}
+
+}  // namespace
+
+std::string validUtf8(std::string_view text) {
+    std::string out;
+    out.reserve(text.size());
+    for (std::size_t i = 0; i < text.size();) {
+        const std::size_t length = utf8Length(text, i);
+        if (length == 0) {
+            out += kReplacement;
+            ++i;
+        } else {
+            out += text.substr(i, length);
+            i += length;
+        }
+    }
+    return out;
+}
+
+std::string htmlEscape(std::string_view text) {
+    std::string out;
+    for (const char c : validUtf8(text)) {
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            case '\'': out += "&#39;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
+std::string xmlEscape(std::string_view text, bool attribute) {
+    std::string out;
+    for (const char c : validUtf8(text)) {
+        if (xmlForbidden(c)) {
+            out += kReplacement;
+            continue;
+        }
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            case '\'': out += "&apos;"; break;
+            case '\n': out += attribute ? "&#10;" : "\n"; break;
+            case '\r': out += attribute ? "&#13;" : "\r"; break;
+            case '\t': out += attribute ? "&#9;" : "\t"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
+std::string markdownCell(std::string_view text) {
+    std::string out;
+    for (const char c : validUtf8(text)) {
+        switch (c) {
+            case '\\': out += "\\\\"; break;
+            case '|': out += "\\|"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '&': out += "&amp;"; break;
+            case '`': out += "\\`"; break;
+            case '\r': break;
+            case '\n': out += "<br>"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
+std::string scriptSafeJson(std::string_view json) {
+    std::string out;
+    out.reserve(json.size());
+    for (std::size_t i = 0; i < json.size(); ++i) {
+        const char c = json[i];
+        if (c == '<') out += "\\u003c";
+        else if (c == '>') out += "\\u003e";
+        else if (c == '&') out += "\\u0026";
+        else if (json.substr(i, 3) == "\xE2\x80\xA8") out += "\\u2028", i += 2;
+        else if (json.substr(i, 3) == "\xE2\x80\xA9") out += "\\u2029", i += 2;
+        else out += c;
+    }
+    return out;
+}
+
+std::string relativeUrl(std::string_view path) {
+    std::string out;
+    for (const char c : path) {
+        const auto u = std::uint8_t(c);
+        const bool unreserved = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                                (c >= '0' && c <= '9') || c == '-' || c == '.' || c == '_' ||
+                                c == '~' || c == '/';
+        out += unreserved ? std::string(1, c) : fmt::format("%{:02X}", u);
+    }
+    return out;
+}
+
+std::vector<std::size_t> displayOrder(const std::vector<Row>& rows) {
+    std::vector<std::size_t> order(rows.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    const auto rank = [&](std::size_t i) { return -int(rows[i].status); };
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return rank(a) < rank(b); });
+    return order;
+}
+
+std::string foundClasses(const Row& row) {
+    if (row.status == RowStatus::Error) return "error: " + row.message;
+    std::string out;
+    for (const ClassCount& cls : row.classes) {
+        if (cls.pixels == 0) continue;
+        if (!out.empty()) out += ", ";
+        out += fmt::format("{} {}", cls.name, cls.pixels);
+    }
+    return out.empty() ? (row.verdict.empty() ? std::string("pass") : row.verdict) : out;
+}
+
+std::string formatSeconds(double seconds) {
+    if (seconds < 60.0) return fmt::format("{:.2f} s", seconds);
+    const auto whole = static_cast<long long>(seconds);
+    return fmt::format("{} min {:02} s", whole / 60, whole % 60);
+}
+
+}  // namespace stencilref::validate::detail
