@@ -5,9 +5,15 @@ include(GoogleTest)
 # Render tests write the images they compared here when they fail.
 set(STENCILREF_TEST_OUTPUT_DIR "${PROJECT_BINARY_DIR}/test-output")
 
-# stencilref_add_test(<module> <sources>...): tests/<module>/ as `<module>_test`.
+# stencilref_add_test(<module> [TIMEOUT <seconds>] <sources>...): tests/<module>/ as
+# `<module>_test`; TIMEOUT applies to each of its tests.
 function(stencilref_add_test module)
-    add_executable(${module}_test ${ARGN})
+    cmake_parse_arguments(PARSE_ARGV 1 arg "" "TIMEOUT" "")
+    set(properties LABELS ${module})
+    if(arg_TIMEOUT)
+        list(APPEND properties TIMEOUT ${arg_TIMEOUT})
+    endif()
+    add_executable(${module}_test ${arg_UNPARSED_ARGUMENTS})
     target_link_libraries(${module}_test PRIVATE GTest::gtest GTest::gtest_main stencilref::warnings)
     target_include_directories(${module}_test PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_definitions(${module}_test PRIVATE
@@ -16,7 +22,7 @@ function(stencilref_add_test module)
         STENCILREF_CLI="$<TARGET_FILE:stencilref>")
     add_dependencies(${module}_test stencilref)
     gtest_discover_tests(${module}_test
-        PROPERTIES LABELS ${module}
+        PROPERTIES ${properties}
         DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -26,6 +32,7 @@ add_subdirectory(raytrace)
 add_subdirectory(raster)
 add_subdirectory(cli)
 add_subdirectory(compare)
+add_subdirectory(validate)
 
 # End to end, through the example program: on the lecture's demo the stencil rasterizer and the
 # one-level ray-traced reference agree on every pixel within 3/255 (sRGB).

@@ -393,14 +393,19 @@ constexpr const char* kScript = R"JS(
     var ok = isOpen() && $('d-title').textContent === rows[0].scene;
     out.push('detail=' + (ok ? 'ok' : 'fail'));
     var shown = function () { var i = document.querySelector('#d-flip img'); return i && i.getAttribute('src'); };
-    var im = rows[0].images;
-    flip();
-    var a = shown();
-    flip();
-    var b = shown();
-    flip();
-    var c = shown();
-    out.push('flip=' + (a === im.reference && b === im.test && c === im.reference ? 'ok' : 'fail'));
+    var withImages = rows.findIndex(function (r) { return r.images.reference && r.images.test; });
+    if (withImages < 0) out.push('flip=none');
+    else {
+      openDetail(withImages);
+      var im = rows[withImages].images;
+      flip();
+      var a = shown();
+      flip();
+      var b = shown();
+      flip();
+      var c = shown();
+      out.push('flip=' + (a === im.reference && b === im.test && c === im.reference ? 'ok' : 'fail'));
+    }
     setMode('swipe');
     out.push('swipe=' + (document.querySelector('#d-stage .swipe-line') ? 'ok' : 'fail'));
     setMode('side');

@@ -1,0 +1,9 @@
+# validate tests: the report's JSON round trip and errors, merging shards, the writers' escaping
+# and structure, and the page itself in headless Chromium (skipped where it is not installed).
+stencilref_add_test(validate TIMEOUT 120
+    report_browser_test.cpp
+    report_json_test.cpp
+    report_writers_test.cpp
+)
+target_link_libraries(validate_test PRIVATE stencilref::validate stencilref::core
+    nlohmann_json::nlohmann_json)

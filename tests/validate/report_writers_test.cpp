@@ -1,0 +1,157 @@
+// The page, junit.xml and summary.md: hostile strings come out escaped, the structure counts
+// what the report holds, the same report gives the same bytes, and writeReport writes all four.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/validate/sample_report.h"
+#include "validate/report.h"
+
+namespace stencilref::validate {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::hostileReport;
+using testing::sampleReport;
+
+std::size_t occurrences(const std::string& text, const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+}
+
+/// The text of the page's <script type="application/json"> element.
+std::string pageData(const std::string& html) {
+    const std::string open = "<script type=\"application/json\" id=\"report-data\">";
+    const std::size_t begin = html.find(open) + open.size();
+    return html.substr(begin, html.find("</script>", begin) - begin);
+}
+
+TEST(ReportHtml, EscapesHostileStrings) {
+    const std::string html = reportHtml(hostileReport());
+    EXPECT_EQ(occurrences(html, "</script>"), 2u);  // the data's and the script's own
+    EXPECT_EQ(occurrences(html, "<script"), 2u);
+    EXPECT_EQ(occurrences(html, "<img src=x"), 0u);
+    EXPECT_EQ(occurrences(html, "onerror=alert(1)>"), 0u);
+    EXPECT_NE(html.find("&lt;/script&gt;&lt;img src=x onerror=alert(1)&gt; &quot;q&quot; &#39;a&#39; "
+                        "&amp; ]]&gt; | new\nline"),
+              std::string::npos);
+    EXPECT_EQ(occurrences(html, "\"><script>alert(1)"), 0u);  // the image path, as a URL
+    EXPECT_NE(html.find("diff.png%22%3E%3Cscript%3Ealert%281%29%3C/script%3E.png"), std::string::npos);
+}
+
+TEST(ReportHtml, ScriptDataIsJsonWithoutMarkup) {
+    const std::string data = pageData(reportHtml(hostileReport()));
+    EXPECT_EQ(data.find_first_of("<>&"), std::string::npos);
+    const nlohmann::json j = nlohmann::json::parse(data);
+    ASSERT_EQ(j["rows"].size(), 3u);
+    EXPECT_EQ(j["rows"][0]["scene"], "broken" + testing::kHostile);  // errors first
+    EXPECT_EQ(j["rows"][1]["status"], "fail");
+    EXPECT_EQ(j["rows"][2]["status"], "pass");
+}
+
+TEST(ReportHtml, EscapesLineSeparatorsInScriptData) {
+    Report report = sampleReport();
+    report.rows[0].message = "a\xE2\x80\xA8" "b\xE2\x80\xA9" "c";
+    const std::string data = pageData(reportHtml(report));
+    EXPECT_EQ(data.find("\xE2\x80\xA8"), std::string::npos);
+    EXPECT_NE(data.find("a\\u2028b\\u2029c"), std::string::npos);
+}
+
+TEST(ReportHtml, SameReportSameBytes) {
+    EXPECT_EQ(reportHtml(sampleReport()), reportHtml(sampleReport()));
+    EXPECT_EQ(reportJunit(sampleReport()), reportJunit(sampleReport()));
+    EXPECT_EQ(reportSummary(sampleReport()), reportSummary(sampleReport()));
+}
+
+TEST(ReportHtml, RowsFailuresFirstWithClassColours) {
+    const std::string html = reportHtml(sampleReport());
+    const std::size_t error = html.find("<tr class=\"row s-error\"");
+    const std::size_t fail = html.find("<tr class=\"row s-fail\"");
+    const std::size_t pass = html.find("<tr class=\"row s-pass\"");
+    ASSERT_NE(pass, std::string::npos);
+    EXPECT_LT(error, fail);
+    EXPECT_LT(fail, pass);
+    EXPECT_NE(html.find("class=\"chip unexpected fails\" style=\"--c:#00ffff\""), std::string::npos);
+    EXPECT_NE(html.find("class=\"chip expected\" style=\"--c:#ffff00\""), std::string::npos);
+    EXPECT_NE(html.find("src=\"rows/teapot-0-naive/classes.png\""), std::string::npos);
+    EXPECT_EQ(html.find("http"), std::string::npos);  // nothing from the network
+}
+
+TEST(ReportJunit, OneTestcasePerRowAndGolden) {
+    const std::string xml = reportJunit(sampleReport());
+    EXPECT_EQ(occurrences(xml, "<testsuite "), 1u);
+    EXPECT_EQ(occurrences(xml, "<testcase "), 5u);
+    EXPECT_EQ(occurrences(xml, "<failure "), 1u);
+    EXPECT_EQ(occurrences(xml, "<error "), 1u);
+    EXPECT_NE(xml.find("tests=\"5\" failures=\"1\" errors=\"1\""), std::string::npos);
+    EXPECT_NE(xml.find("<testcase classname=\"teapot\" name=\"0/naive\""), std::string::npos);
+    EXPECT_NE(xml.find("<testcase classname=\"demo\" name=\"golden/0\""), std::string::npos);
+    EXPECT_NE(xml.find("mirror_leak 9120 px (unexpected, fails); double_blend 3814 px"),
+              std::string::npos);
+}
+
+TEST(ReportJunit, EscapesHostileStrings) {
+    Report report = hostileReport();
+    report.rows[0].message += std::string("\x01\x1b", 2);
+    const std::string xml = reportJunit(report);
+    EXPECT_EQ(occurrences(xml, "<img"), 0u);
+    EXPECT_EQ(occurrences(xml, "]]>"), 0u);
+    EXPECT_EQ(occurrences(xml, "<script"), 0u);
+    EXPECT_EQ(xml.find_first_of(std::string("\x01\x1b", 2)), std::string::npos);
+    EXPECT_NE(xml.find("&lt;/script&gt;&lt;img src=x onerror=alert(1)&gt; &quot;q&quot; "
+                       "&apos;a&apos; &amp; ]]&gt; | new&#10;line\""),
+              std::string::npos);  // in an attribute, the newline is a reference
+}
+
+TEST(ReportSummary, TableFailuresFirstWithTotals) {
+    const std::string md = reportSummary(sampleReport());
+    EXPECT_NE(md.find("## stencilref validate: error"), std::string::npos);
+    EXPECT_NE(md.find("3 rows: 1 error, 1 fail, 1 pass"), std::string::npos);
+    EXPECT_NE(md.find("| status | scene | variant | expected | found |"), std::string::npos);
+    const std::size_t fail = md.find("| ❌ fail | teapot | naive | pass | edge 212, mirror_leak 9120, "
+                                     "double_blend 3814 |");
+    ASSERT_NE(fail, std::string::npos) << md;
+    EXPECT_LT(md.find("| ⚠️ error | broken |"), fail);
+    EXPECT_LT(fail, md.find("| ✅ pass | demo | stencil | edge | edge 61 |"));
+}
+
+TEST(ReportSummary, EscapesCells) {
+    const std::string md = reportSummary(hostileReport());
+    EXPECT_EQ(occurrences(md, "<img"), 0u);
+    EXPECT_NE(md.find("&lt;/script&gt;&lt;img src=x onerror=alert(1)&gt; \"q\" 'a' &amp; ]]&gt; "
+                      "\\| new<br>line"),
+              std::string::npos);
+    std::istringstream lines(md);
+    for (std::string line; std::getline(lines, line);) {
+        if (line.rfind("| ", 0) == 0) {
+            EXPECT_EQ(occurrences(line, " | ") + 2, 6u) << line;
+        }
+    }
+}
+
+TEST(WriteReport, WritesTheFourFiles) {
+    const fs::path dir = fs::temp_directory_path() /
+                         ("stencilref-write-report-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const Report report = sampleReport();
+    writeReport(report, dir);
+    for (const char* name : {"index.html", "report.json", "junit.xml", "summary.md"})
+        EXPECT_TRUE(fs::is_regular_file(dir / name)) << name;
+    EXPECT_EQ(readReportJson(dir / "report.json"), report);
+    std::size_t files = 0;
+    for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++files;
+    EXPECT_EQ(files, 4u);  // no temporary left
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace stencilref::validate
