@@ -63,11 +63,11 @@ std::string metricsCell(const Row& row) {
     if (row.status == RowStatus::Error && row.verdict.empty()) return "";
     const RowMetrics& m = row.metrics;
     return fmt::format(
-        "<div class=\"metrics mono\"><span title=\"mean error (1/255)\">mean {:.3f}</span> "
-        "<span title=\"max error (1/255) and its pixel\">max {:.1f} @{},{}</span><br>"
+        "<div class=\"metrics mono\"><span title=\"mean error (1/255)\">mean {:.2f}</span> "
+        "<span title=\"max error (1/255) at pixel {},{}\">max {:.0f}</span><br>"
         "<span title=\"PSNR\">{}</span> <span title=\"pixels over the fail threshold\">{} &gt;fail"
         "</span></div>",
-        m.meanError, m.maxError, m.maxX, m.maxY, psnrText(m), m.pixelsOverFail);
+        m.meanError, m.maxX, m.maxY, m.maxError, psnrText(m), m.pixelsOverFail);
 }
 
 std::string thumb(const std::string& path, const char* what) {
@@ -86,7 +86,7 @@ std::string commandsCell(const Row& row) {
     if (row.commands.empty()) return "";
     std::string text;
     for (const std::string& command : row.commands) text += command + "\n";
-    return fmt::format("<details class=\"cmds\"><summary>{} command{}</summary><pre>{}</pre>"
+    return fmt::format("<details class=\"cmds\"><summary>{} cmd{}</summary><pre>{}</pre>"
                        "<button class=\"copy\" type=\"button\">copy</button></details>",
                        row.commands.size(), row.commands.size() == 1 ? "" : "s",
                        htmlEscape(text));
@@ -193,7 +193,7 @@ std::string header(const Report& report) {
     const Counts c = countRows(report);
     const char* verdict = rowStatusName(report.status());
     return fmt::format(
-        "<header class=\"top\"><div class=\"verdict s-{0}\">{0}</div><div class=\"head\">"
+        "<header class=\"top\"><div class=\"overall s-{0}\">{0}</div><div class=\"head\">"
         "<h1>stencilref validate</h1><div class=\"counts\">{1} row{2}: "
         "<span class=\"t-error\">{3} error</span> · <span class=\"t-fail\">{4} fail</span> · "
         "<span class=\"t-pass\">{5} pass</span></div></div><dl class=\"facts\">"

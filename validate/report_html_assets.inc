@@ -19,21 +19,23 @@ body{margin:0;background:var(--bg);color:var(--text);font:13px/1.4 system-ui,-ap
 kbd{display:inline-block;padding:0 4px;border:1px solid var(--line);border-bottom-width:2px;border-radius:3px;background:var(--raise);color:var(--text);font-size:11px;line-height:15px}
 header.top{display:flex;gap:22px;align-items:flex-start;padding:14px 18px 12px;background:var(--panel);border-bottom:1px solid var(--line)}
 header h1{margin:0 0 4px;font-size:15px;font-weight:600;letter-spacing:.02em}
-.verdict{font-weight:800;font-size:22px;padding:8px 16px;border-radius:6px;text-transform:uppercase;letter-spacing:.08em;border:1px solid}
-.verdict.s-pass{color:var(--pass);background:#1c3324;border-color:#2ea043}
-.verdict.s-fail{color:var(--fail);background:#3a1d1f;border-color:#da3633}
-.verdict.s-error{color:var(--error);background:#3a2e12;border-color:#bb8009}
+.overall{font-weight:800;font-size:22px;padding:8px 16px;border-radius:6px;text-transform:uppercase;letter-spacing:.08em;border:1px solid}
+.overall.s-pass{color:var(--pass);background:#1c3324;border-color:#2ea043}
+.overall.s-fail{color:var(--fail);background:#3a1d1f;border-color:#da3633}
+.overall.s-error{color:var(--error);background:#3a2e12;border-color:#bb8009}
 .counts{font-size:14px}
 dl.facts{display:grid;grid-template-columns:auto 1fr;gap:2px 12px;margin:0;flex:1;font-size:12px}
 dl.facts dt{color:var(--dim);text-align:right}dl.facts dd{margin:0}
 p.help{margin:0;padding:5px 18px;color:var(--dim);font-size:11.5px;border-bottom:1px solid var(--line)}
 h2.section{font-size:12px;text-transform:uppercase;letter-spacing:.06em;color:var(--dim);margin:18px 18px 6px}
 table.rows{border-collapse:collapse;width:100%}
-table.rows th{position:sticky;top:0;z-index:1;background:var(--panel);text-align:left;font-weight:600;color:var(--dim);font-size:10.5px;text-transform:uppercase;letter-spacing:.05em;padding:6px 8px;border-bottom:1px solid var(--line);white-space:nowrap}
-table.rows td{padding:5px 8px;border-bottom:1px solid var(--line);vertical-align:top}
+table.rows th{position:sticky;top:0;z-index:1;background:var(--panel);text-align:left;font-weight:600;color:var(--dim);font-size:10.5px;text-transform:uppercase;letter-spacing:.05em;padding:6px 6px;border-bottom:1px solid var(--line);white-space:nowrap}
+main{overflow-x:auto}
+table.rows td{padding:5px 6px;border-bottom:1px solid var(--line);vertical-align:top}
 td.num{text-align:right;white-space:nowrap}
 td.scene b{font-weight:600}
-td.verdict{max-width:340px}
+td.verdict{max-width:280px;min-width:170px;font-size:12px}
+td.scene{min-width:110px}
 tr.row{cursor:pointer}
 tr.row:hover{background:#24262b}
 tr.row:focus{outline:2px solid var(--accent);outline-offset:-2px;background:#25282e}
@@ -52,10 +54,10 @@ b.v-pass{color:var(--pass)}b.v-warn{color:var(--error)}b.v-fail{color:var(--fail
 .chip.unexpected.fails{border-color:var(--fail);background:#2b1a1b}
 .metrics{white-space:nowrap;color:#c3c6cc;line-height:1.5}
 .thumbs{display:flex;gap:3px}
-.thumbs img{height:52px;max-width:80px;object-fit:contain;background:var(--img);border:1px solid #000;display:block}
-.noimg{display:flex;align-items:center;justify-content:center;height:52px;width:52px;background:#1f2023;border:1px dashed var(--line);color:#555a63;font-size:9px}
+.thumbs img{height:45px;max-width:60px;object-fit:contain;background:var(--img);border:1px solid #000;display:block}
+.noimg{display:flex;align-items:center;justify-content:center;height:45px;width:60px;background:#1f2023;border:1px dashed var(--line);color:#555a63;font-size:9px}
 details.cmds summary{cursor:pointer;color:var(--accent);white-space:nowrap;font-size:12px}
-details.cmds pre,.d-cmds pre{margin:4px 0;padding:6px 8px;background:#121315;border:1px solid var(--line);border-radius:4px;white-space:pre-wrap;word-break:break-all;max-width:520px;user-select:all}
+details.cmds pre,.d-cmds pre{margin:4px 0;padding:6px 8px;background:#121315;border:1px solid var(--line);border-radius:4px;white-space:pre-wrap;overflow-wrap:anywhere;max-width:520px;user-select:all}
 button{font:inherit;color:var(--text);background:var(--raise);border:1px solid var(--line);border-radius:4px;padding:2px 8px;cursor:pointer}
 button:hover{border-color:#4a4d55}button.on{background:#1f3a5c;border-color:var(--accent)}
 .detail{position:fixed;inset:0;z-index:10;display:flex;flex-direction:column;background:#151619}
@@ -71,6 +73,7 @@ button:hover{border-color:#4a4d55}button.on{background:#1f3a5c;border-color:var(
 .stage{flex:1;overflow:auto;background:var(--img);padding:14px;display:flex;flex-wrap:wrap;gap:14px;align-content:flex-start;justify-content:center}
 .stage figure{margin:0;display:flex;flex-direction:column;gap:4px}
 .stage figcaption{color:var(--dim);font-size:11px;text-transform:uppercase;letter-spacing:.05em}
+.stage .noimg.big{height:240px;width:320px}
 .stage img{display:block;image-rendering:pixelated;background:#000;box-shadow:0 0 0 1px #000}
 .stage.fit.side figure{flex:0 1 calc(50% - 14px)}
 .stage.fit.side img{width:100%;height:auto}
