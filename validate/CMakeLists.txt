@@ -2,8 +2,13 @@
 # validate/report.h).
 add_library(stencilref_validate
     report.cpp
-    suite.cpp
     expectations.cpp
+    report_html.cpp
+    report_json.cpp
+    report_junit.cpp
+    report_summary.cpp
+    report_text.cpp
+    suite.cpp
 )
 add_library(stencilref::validate ALIAS stencilref_validate)
 target_link_libraries(stencilref_validate
