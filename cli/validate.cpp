@@ -114,7 +114,7 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
         ->excludes(check);
     sub->add_option("--json", o.json, "Also write report.json's text to FILE ('-' = stdout)")
         ->type_name("FILE");
-    sub->add_flag("--quiet", o.quiet, "No progress and no summary lines");
+    sub->add_flag("-q,--quiet", o.quiet, "No progress and no summary lines");
     return sub;
 }
 
@@ -157,7 +157,7 @@ CLI::App* addMergeCommand(CLI::App& app, MergeOptions& o) {
     sub->add_option("--out", o.out, "The merged report's folder (created when missing)")
         ->required()
         ->type_name("DIR");
-    sub->add_flag("--quiet", o.quiet, "No summary lines");
+    sub->add_flag("-q,--quiet", o.quiet, "No summary lines");
     return sub;
 }
 

@@ -4,6 +4,7 @@ stencilref_add_test(validate TIMEOUT 120
     report_browser_test.cpp
     report_json_test.cpp
     report_writers_test.cpp
+    suite_test.cpp
 )
 target_link_libraries(validate_test PRIVATE stencilref::validate stencilref::core
     nlohmann_json::nlohmann_json)
