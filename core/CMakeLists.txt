@@ -4,6 +4,7 @@ add_library(stencilref_core
     atomic_file.cpp
     error.cpp
     image.cpp
+    suggest.cpp
 )
 add_library(stencilref::core ALIAS stencilref_core)
 target_include_directories(stencilref_core PUBLIC ${PROJECT_SOURCE_DIR})
