@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -14,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/image.h"
+#include "core/suggest.h"
 #include "scenes/limits.h"
 #include "scenes/meshes.h"
 #include "scenes/scenes.h"
@@ -24,30 +26,6 @@ namespace {
 using nlohmann::json;
 
 // Bounds on "absurd" values: far beyond any sensible scene, well inside float range.
-
-std::size_t editDistance(const std::string& a, const std::string& b) {
-    std::vector<std::size_t> row(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-        std::size_t diagonal = row[0];
-        row[0] = i;
-        for (std::size_t j = 1; j <= b.size(); ++j) {
-            const std::size_t up = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-            diagonal = up;
-        }
-    }
-    return row[b.size()];
-}
-
-std::string listOf(const std::vector<std::string>& names) {
-    std::string out;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-        if (i) out += i + 1 == names.size() ? " or " : ", ";
-        out += '"' + names[i] + '"';
-    }
-    return out;
-}
 
 /// A short rendering of a JSON value for messages: at most 60 characters, and never the dump
 /// of a whole large array or object (only their first few values are rendered).
@@ -100,16 +78,9 @@ public:
             fail(pointer, fmt::format("expected {} (a JSON object), got {}", what, shown(value)));
         for (const auto& [key, unused] : value.items()) {
             if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-            std::string best;
-            std::size_t bestDistance = 3;  // suggest only close matches
-            for (const std::string& candidate : allowed) {
-                const std::size_t d = editDistance(key, candidate);
-                if (d < bestDistance) bestDistance = d, best = candidate;
-            }
-            std::string message = fmt::format("unknown key \"{}\" in {}", key, what);
-            message += best.empty() ? fmt::format(" (valid keys: {})", listOf(allowed))
-                                    : fmt::format(" (did you mean \"{}\"?)", best);
-            fail(pointer + "/" + escapePointerToken(key), message);
+            fail(pointer + "/" + escapePointerToken(key),
+                 fmt::format("unknown key \"{}\" in {}", key, what) +
+                     didYouMean(key, allowed, "valid keys"));
         }
     }
 
@@ -186,10 +157,10 @@ public:
                             const std::vector<std::string>& valid, const std::string& what) const {
         if (!value.is_string())
             fail(pointer,
-                 fmt::format("expected a {} ({}), got {}", what, listOf(valid), shown(value)));
+                 fmt::format("expected a {} ({}), got {}", what, quotedList(valid), shown(value)));
         const std::string s = value.get<std::string>();
         if (std::find(valid.begin(), valid.end(), s) == valid.end())
-            fail(pointer, fmt::format("unknown {} \"{}\" (valid: {})", what, s, listOf(valid)));
+            fail(pointer, fmt::format("unknown {} \"{}\" (valid: {})", what, s, quotedList(valid)));
         return s;
     }
 
@@ -466,7 +437,7 @@ PendingObject readObject(const Reader& r, const json& j, std::size_t index,
             std::vector<std::string> names;
             for (const auto& [n, unused] : materials) names.push_back(n);
             r.fail(at(p, "material"),
-                   fmt::format("undefined material \"{}\" (defined: {})", name, listOf(names)));
+                   fmt::format("undefined material \"{}\" (defined: {})", name, quotedList(names)));
         }
         o.material = it->second;
     }
@@ -510,6 +481,148 @@ Object buildObject(const Reader& r, PendingObject pending) {
     return o;
 }
 
+/// The keys of each `expect` object in the file's order, by the object's JSON pointer.
+using KeyOrder = std::map<std::string, std::vector<std::string>>;
+
+ThresholdOverrides readThresholds(const Reader& r, const json& j, const std::string& p) {
+    r.object(j, p, {"fail", "warn", "fail_percent", "edge_radius", "edge_budget"},
+             "the thresholds");
+    // The ranges compare checks (compare::CompareConfig).
+    constexpr double kLargest = std::numeric_limits<double>::max();
+    ThresholdOverrides t;
+    if (j.contains("fail"))
+        t.fail = r.number(j["fail"], at(p, "fail"), 0.0, kLargest,
+                          "a non-negative number (1/255 units)");
+    if (j.contains("warn"))
+        t.warn = r.number(j["warn"], at(p, "warn"), 0.0, kLargest,
+                          "a non-negative number (1/255 units)");
+    if (j.contains("fail_percent"))
+        t.failPercent = r.number(j["fail_percent"], at(p, "fail_percent"), 0.0, 100.0,
+                                 "a percentage in [0, 100]");
+    if (j.contains("edge_radius"))
+        t.edgeRadius = r.integer(j["edge_radius"], at(p, "edge_radius"), 0, 64);
+    if (j.contains("edge_budget"))
+        t.edgeBudget = r.number(j["edge_budget"], at(p, "edge_budget"), 0.0, 100.0,
+                                "a percentage in [0, 100]");
+    return t;
+}
+
+/// `over`'s values where it has them, else `base`'s: a set's thresholds over the top level's.
+ThresholdOverrides mergeThresholds(const ThresholdOverrides& base, const ThresholdOverrides& over) {
+    ThresholdOverrides t = base;
+    if (over.fail) t.fail = over.fail;
+    if (over.warn) t.warn = over.warn;
+    if (over.failPercent) t.failPercent = over.failPercent;
+    if (over.edgeBudget) t.edgeBudget = over.edgeBudget;
+    if (over.edgeRadius) t.edgeRadius = over.edgeRadius;
+    return t;
+}
+
+ReferenceSettings readReference(const Reader& r, const json& j, const std::string& p) {
+    r.object(j, p, {"max_depth"}, "the reference settings");
+    ReferenceSettings settings;
+    if (j.contains("max_depth"))
+        settings.maxDepth = r.integer(j["max_depth"], at(p, "max_depth"), 0, kMaxMirrorDepth);
+    return settings;
+}
+
+/// An `expect` block: variant → "pass" or a non-empty list of classes. Only the structure is
+/// checked here; the names are validate's (validate::checkExpectations).
+std::vector<VariantExpectation> readExpect(const Reader& r, const json& j, const std::string& p,
+                                           const KeyOrder& keyOrder) {
+    if (!j.is_object())
+        r.fail(p, fmt::format("expected the expectations of variants (a JSON object such as "
+                              "{{\"stencil\": \"pass\"}}), got {}",
+                              shown(j)));
+    if (j.empty()) r.fail(p, "an \"expect\" block needs at least one variant");
+    std::vector<std::string> variants;
+    if (auto it = keyOrder.find(p); it != keyOrder.end() && it->second.size() == j.size())
+        variants = it->second;
+    else
+        for (const auto& [key, unused] : j.items()) variants.push_back(key);
+    std::vector<VariantExpectation> out;
+    for (const std::string& variant : variants) {
+        const std::string q = at(p, variant);
+        if (variant.empty()) r.fail(q, "a variant name must not be empty");
+        const json& value = j[variant];
+        const std::string expected =
+            "\"pass\" or a non-empty list of the artifact classes that must fail it";
+        VariantExpectation e;
+        e.variant = variant;
+        e.pointer = q;
+        if (value.is_string()) {
+            if (value.get<std::string>() != "pass")
+                r.fail(q, fmt::format("expected {}, got {}", expected, shown(value)));
+            e.pass = true;
+        } else if (value.is_array() && !value.empty()) {
+            for (std::size_t i = 0; i < value.size(); ++i) {
+                const std::string cls = r.string(value[i], at(q, i));
+                if (std::find(e.classes.begin(), e.classes.end(), cls) != e.classes.end())
+                    r.fail(at(q, i), fmt::format("class \"{}\" is listed twice", cls));
+                e.classes.push_back(cls);
+            }
+        } else {
+            r.fail(q, fmt::format("expected {}, got {}", expected, shown(value)));
+        }
+        out.push_back(std::move(e));
+    }
+    return out;
+}
+
+/// The scene's expectations: a top-level `expect` (with `reference`), or `expectations`, a list
+/// of sets; top-level `thresholds` apply to every set under the set's own.
+std::vector<ExpectationSet> readExpectations(const Reader& r, const json& doc,
+                                             const KeyOrder& keyOrder) {
+    ThresholdOverrides defaults;
+    if (doc.contains("thresholds")) defaults = readThresholds(r, doc["thresholds"], "/thresholds");
+    std::vector<ExpectationSet> sets;
+    if (doc.contains("expectations")) {
+        for (const char* key : {"expect", "reference"})
+            if (doc.contains(key))
+                r.fail(at("", key),
+                       fmt::format("a top-level \"{}\" cannot be combined with \"expectations\" "
+                                   "(give each expectation set its own)",
+                                   key));
+        const json& list = doc["expectations"];
+        if (!list.is_array() || list.empty())
+            r.fail("/expectations",
+                   fmt::format("expected a non-empty array of expectation sets, got {}",
+                               shown(list)));
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            const std::string p = at("/expectations", i);
+            const json& j = list[i];
+            r.object(j, p, {"reference", "expect", "thresholds"}, "an expectation set");
+            if (!j.contains("expect")) r.fail(p, "an expectation set needs an \"expect\" block");
+            ExpectationSet set;
+            set.pointer = p;
+            if (j.contains("reference"))
+                set.reference = readReference(r, j["reference"], at(p, "reference"));
+            set.thresholds = defaults;
+            if (j.contains("thresholds"))
+                set.thresholds =
+                    mergeThresholds(defaults, readThresholds(r, j["thresholds"], at(p, "thresholds")));
+            set.expect = readExpect(r, j["expect"], at(p, "expect"), keyOrder);
+            sets.push_back(std::move(set));
+        }
+        return sets;
+    }
+    if (!doc.contains("expect")) {
+        for (const char* key : {"reference", "thresholds"})
+            if (doc.contains(key))
+                r.fail(at("", key),
+                       fmt::format("\"{}\" applies to expectations, and the scene has no "
+                                   "\"expect\" or \"expectations\"",
+                                   key));
+        return sets;
+    }
+    ExpectationSet set;
+    if (doc.contains("reference")) set.reference = readReference(r, doc["reference"], "/reference");
+    set.thresholds = defaults;
+    set.expect = readExpect(r, doc["expect"], "/expect", keyOrder);
+    sets.push_back(std::move(set));
+    return sets;
+}
+
 /// "line L, column C" of byte offset `byte` (1-based, as nlohmann reports it) in `text`.
 std::string lineColumn(std::string_view text, std::size_t byte) {
     std::size_t line = 1, column = 1;
@@ -528,7 +641,10 @@ std::string lineColumn(std::string_view text, std::size_t byte) {
 /// a bound, every later walk over the value recurses as deep as the file says).
 class StructureCheck {
 public:
-    explicit StructureCheck(std::string file) : m_file(std::move(file)) {}
+    /// `keyOrder`, when given, receives the keys of every `expect` object in the file's order,
+    /// by the object's pointer (nlohmann's objects keep their keys sorted).
+    StructureCheck(std::string file, KeyOrder* keyOrder)
+        : m_file(std::move(file)), m_keyOrder(keyOrder) {}
 
     bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
         switch (event) {
@@ -548,6 +664,7 @@ public:
                                 fmt::format("duplicate key {}: each key may appear once in an "
                                             "object",
                                             shown(parsed)));
+                recordKey(key);
                 break;
             }
             case json::parse_event_t::object_end:
@@ -570,6 +687,22 @@ private:
         std::size_t index;           ///< arrays: the values completed so far
     };
 
+    /// Keeps `key` in m_keyOrder when the object being read is an `expect` block: "/expect" or
+    /// "/expectations/<i>/expect" (two or four frames deep).
+    void recordKey(const std::string& key) {
+        if (!m_keyOrder || (m_frames.size() != 2 && m_frames.size() != 4)) return;
+        std::string container;
+        for (std::size_t i = 0; i + 1 < m_frames.size(); ++i) {
+            const Frame& frame = m_frames[i];
+            container += '/' + (frame.object ? frame.token : std::to_string(frame.index));
+        }
+        const bool topLevel = container == "/expect";
+        const bool inSet = m_frames.size() == 4 && m_frames[0].token == "expectations" &&
+                           !m_frames[1].object && m_frames[2].object &&
+                           m_frames[2].token == "expect";
+        if (topLevel || inSet) (*m_keyOrder)[container].push_back(key);
+    }
+
     void completeValue() {
         if (!m_frames.empty() && !m_frames.back().object) ++m_frames.back().index;
     }
@@ -583,6 +716,7 @@ private:
     }
 
     std::string m_file;
+    KeyOrder* m_keyOrder = nullptr;
     std::vector<Frame> m_frames;
 };
 
@@ -593,8 +727,9 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     const std::string file = path.string();
     const Reader r(file, options.memoryLimit);
     json doc;
+    KeyOrder keyOrder;
     try {
-        doc = json::parse(text.begin(), text.end(), StructureCheck(file));
+        doc = json::parse(text.begin(), text.end(), StructureCheck(file, &keyOrder));
     } catch (const json::parse_error& e) {
         // nlohmann's message is "[json.exception.parse_error.101] parse error at line 3, ...: why".
         std::string why = e.what();
@@ -609,7 +744,8 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     }
     r.object(
         doc, "",
-        {"format", "camera", "background", "ambient", "lights", "shadow", "materials", "objects"},
+        {"format", "camera", "background", "ambient", "lights", "shadow", "materials", "objects",
+         "expect", "thresholds", "reference", "expectations"},
         "the scene");
     if (doc.contains("format")) {
         const json& f = doc["format"];
@@ -674,6 +810,8 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     std::vector<PendingObject> pending;
     for (std::size_t i = 0; i < objects.size(); ++i)
         pending.push_back(readObject(r, objects[i], i, base, materialIndex));
+    // Expectations are read before any mesh is built: a typo in them costs no build time.
+    scene.expectations = readExpectations(r, doc, keyOrder);
     for (PendingObject& object : pending)
         scene.objects.push_back(buildObject(r, std::move(object)));
     validateScene(scene, file);

@@ -149,6 +149,36 @@ struct Object {
     Bounds bounds;
 };
 
+/// What validate expects of one variant against one reference (scene key `expect`).
+struct VariantExpectation {
+    std::string variant;               ///< "stencil", "naive" or a toggle ("no-clip-plane")
+    bool pass = false;                 ///< "pass"
+    std::vector<std::string> classes;  ///< otherwise the classes that must fail it, as written
+    std::string pointer;               ///< JSON pointer of the value, for messages
+};
+
+/// compare's thresholds a scene overrides (scene key `thresholds`); unset: compare's default.
+struct ThresholdOverrides {
+    std::optional<double> fail;         ///< `fail`: 1/255 units, >= 0
+    std::optional<double> warn;         ///< `warn`: 1/255 units, >= 0
+    std::optional<double> failPercent;  ///< `fail_percent`: percent of the image, 0..100
+    std::optional<double> edgeBudget;   ///< `edge_budget`: percent of the image, 0..100
+    std::optional<int> edgeRadius;      ///< `edge_radius`: pixels, 0..64
+};
+
+/// The reference ray tracer's settings a scene overrides (scene key `reference`).
+struct ReferenceSettings {
+    std::optional<int> maxDepth;  ///< `max_depth`: mirror reflections, 0..kMaxMirrorDepth
+};
+
+/// One reference and what each variant must show against it.
+struct ExpectationSet {
+    ReferenceSettings reference;
+    ThresholdOverrides thresholds;          ///< top-level thresholds merged in
+    std::vector<VariantExpectation> expect; ///< in the file's order
+    std::string pointer;                    ///< "" for the top-level form, "/expectations/<i>"
+};
+
 /// A complete scene, ready to render.
 struct Scene {
     std::filesystem::path path;  ///< the scene file (empty for scenes built in code)
@@ -160,6 +190,10 @@ struct Scene {
     std::optional<ShadowSettings> shadow;  ///< absent: no shadows at all
     std::vector<Material> materials;       ///< materials[0] is the default material
     std::vector<Object> objects;
+    /// What `stencilref validate` expects (scene keys `expect`, `thresholds`, `reference`,
+    /// `expectations`); checked for structure only here, for vocabulary by
+    /// validate::checkExpectations.
+    std::vector<ExpectationSet> expectations;  ///< empty: the scene expects nothing
 
     std::size_t triangleCount() const;
     Bounds bounds() const;

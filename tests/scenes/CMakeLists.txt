@@ -1,5 +1,6 @@
 stencilref_add_test(scenes
     camera_test.cpp
+    expectations_test.cpp
     matrices_test.cpp
     meshes_test.cpp
     parse_test.cpp
