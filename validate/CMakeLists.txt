@@ -1,6 +1,7 @@
 # validate: the validation suite, its expectations and the CI report (validate/validate.h,
 # validate/report.h).
 add_library(stencilref_validate
+    expectations.cpp
     report.cpp
 )
 add_library(stencilref::validate ALIAS stencilref_validate)
