@@ -174,9 +174,9 @@ struct ReferenceSettings {
 /// One reference and what each variant must show against it.
 struct ExpectationSet {
     ReferenceSettings reference;
-    ThresholdOverrides thresholds;          ///< top-level thresholds merged in
-    std::vector<VariantExpectation> expect; ///< in the file's order
-    std::string pointer;                    ///< "" for the top-level form, "/expectations/<i>"
+    ThresholdOverrides thresholds;           ///< top-level thresholds merged in
+    std::vector<VariantExpectation> expect;  ///< in the file's order
+    std::string pointer;                     ///< "" for the top-level form, "/expectations/<i>"
 };
 
 /// A complete scene, ready to render.
