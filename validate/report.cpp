@@ -1,16 +1,24 @@
-// The report's model: row statuses and the verdict of the whole run.
+// The report's model: row statuses and the verdict of the whole run; writing its four files.
 
 #include "validate/report.h"
 
 #include <algorithm>
+#include <fstream>
+#include <string_view>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
 
 namespace stencilref::validate {
 
 const char* rowStatusName(RowStatus status) {
     switch (status) {
-        case RowStatus::Pass: return "pass";
-        case RowStatus::Fail: return "fail";
-        case RowStatus::Error: return "error";
+        case RowStatus::Pass:
+            return "pass";
+        case RowStatus::Fail:
+            return "fail";
+        case RowStatus::Error:
+            return "error";
     }
     return "error";
 }
@@ -25,11 +33,40 @@ RowStatus Report::status() const {
 
 int Report::exitCode() const {
     switch (status()) {
-        case RowStatus::Pass: return 0;
-        case RowStatus::Fail: return 1;
-        case RowStatus::Error: return 2;
+        case RowStatus::Pass:
+            return 0;
+        case RowStatus::Fail:
+            return 1;
+        case RowStatus::Error:
+            return 2;
     }
     return 2;
+}
+
+namespace {
+
+void writeBytes(const std::filesystem::path& path, std::string_view bytes) {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) throw Error(path.string(), "cannot write");
+}
+
+}  // namespace
+
+void writeReport(const Report& report, const std::filesystem::path& dir) {
+    const std::pair<const char*, std::string> files[] = {
+        {"report.json", reportJson(report)},
+        {"index.html", reportHtml(report)},
+        {"junit.xml", reportJunit(report)},
+        {"summary.md", reportSummary(report)},
+    };
+    OutputSet outputs;
+    for (const auto& [name, bytes] : files) outputs.add(dir / name);
+    for (const auto& [name, bytes] : files)
+        outputs.stage(dir / name,
+                      [&](const std::filesystem::path& temporary) { writeBytes(temporary, bytes); });
+    outputs.commit();
 }
 
 }  // namespace stencilref::validate
