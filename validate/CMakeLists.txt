@@ -1,8 +1,8 @@
 # validate: the validation suite, its expectations and the CI report (validate/validate.h,
 # validate/report.h).
 add_library(stencilref_validate
-    report.cpp
     expectations.cpp
+    report.cpp
     report_html.cpp
     report_json.cpp
     report_junit.cpp
