@@ -167,7 +167,9 @@ void judge(Row& row, const scenes::VariantExpectation& expectation, compare::Sta
     std::vector<std::string> missing, unexpected;
     for (const ClassCount& c : row.classes) {
         if (c.expected && !c.fails)
-            missing.push_back(fmt::format("{} ({} px, within its budget)", c.name, c.pixels));
+            missing.push_back(c.pixels == 0
+                                  ? c.name + " (0 px)"
+                                  : fmt::format("{} ({} px, within its budget)", c.name, c.pixels));
         if (!c.expected && c.fails)
             unexpected.push_back(fmt::format("{} ({} px)", c.name, c.pixels));
     }

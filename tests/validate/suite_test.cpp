@@ -69,11 +69,12 @@ TEST(Scenes, AFolderGivesItsJsonFilesSortedAndOnce) {
     EXPECT_THROW(listScenes({dir / "missing.json"}), Error);
 }
 
-/// A 48 × 36 scene: a floor receiver under a box, lit by a directional light, and a mirror
-/// behind; `expect` is the scene's expect block.
+/// A 96 × 72 scene: a floor receiver under a box, lit by a directional light, and a mirror
+/// behind; its naive variant leaks the reflection, blends the box's shadow twice and lets it
+/// hang off the floor. `expect` is the scene's expect block.
 std::string smallScene(const std::string& expect) {
     return R"({
-  "camera": {"eye": [0, 2, -5], "target": [0, 0.5, 0], "width": 48, "height": 36},
+  "camera": {"eye": [0, 2, -5], "target": [0, 0.5, 0], "width": 96, "height": 72},
   "lights": [{"type": "directional", "direction": [0.3, -1, 0.4]}],
   "shadow": {"light": 0},
   "objects": [
@@ -90,7 +91,10 @@ std::string smallScene(const std::string& expect) {
 TEST(Validate, PassLeakAndErrorRowsWithTheirExitCodes) {
     const fs::path dir = scratch("suite");
     fs::remove_all(dir);
-    writeText(dir / "good.json", smallScene(R"({"stencil": "pass", "naive": ["mirror_leak"]})"));
+    writeText(
+        dir / "good.json",
+        smallScene(
+            R"({"stencil": "pass", "naive": ["mirror_leak", "double_blend", "shadow_overhang"]})"));
     const fs::path out = scratch("suite-out");
     fs::remove_all(out);
     auto r = runCli("validate '" + dir.string() + "' --out '" + out.string() + "'");
@@ -106,7 +110,7 @@ TEST(Validate, PassLeakAndErrorRowsWithTheirExitCodes) {
 
     // Expecting the wrong class fails the row and the run; a broken scene errors, the good
     // one still runs.
-    writeText(dir / "wrong.json", smallScene(R"({"naive": ["double_blend"]})"));
+    writeText(dir / "wrong.json", smallScene(R"({"naive": ["false_shadow", "double_blend"]})"));
     writeText(dir / "broken.json", "{\"camera\": 1}");
     r = runCli("validate '" + dir.string() + "' --out '" + out.string() + "'");
     EXPECT_EQ(r.status, 2) << r.out;
@@ -120,7 +124,7 @@ TEST(Validate, PassLeakAndErrorRowsWithTheirExitCodes) {
     EXPECT_EQ(status["wrong/naive"], "fail");
     r = runCli("validate '" + dir.string() + "' --out '" + out.string() + "' --only 'w*'");
     EXPECT_EQ(r.status, 1) << r.out;
-    EXPECT_NE(r.out.find("not caught: double_blend"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("not caught: false_shadow (0 px)"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("unexpected: mirror_leak"), std::string::npos) << r.out;
 }
 
@@ -159,7 +163,10 @@ TEST(Validate, ShardsMergeIntoTheWholeRun) {
 TEST(Validate, AUsersImagesAreJudgedAndAMissingOneIsAnError) {
     const fs::path dir = scratch("user");
     fs::remove_all(dir);
-    writeText(dir / "scene.json", smallScene(R"({"stencil": "pass", "naive": ["mirror_leak"]})"));
+    writeText(
+        dir / "scene.json",
+        smallScene(
+            R"({"stencil": "pass", "naive": ["mirror_leak", "double_blend", "shadow_overhang"]})"));
     const fs::path images = scratch("user-images"), out = scratch("user-out");
     fs::remove_all(images);
     fs::remove_all(out);
@@ -167,7 +174,8 @@ TEST(Validate, AUsersImagesAreJudgedAndAMissingOneIsAnError) {
     auto r = runCli("validate '" + dir.string() + "' -q --test '" + images.string() + "' --out '" +
                     out.string() + "'");
     EXPECT_EQ(r.status, 2) << r.out;
-    // The user's "engine" is the rasterizer; its naive PNG must show the leak.
+    // The user's "engine" is the rasterizer; its naive PNG must show the leak, the double
+    // blending and the overhang.
     ASSERT_EQ(runCli("raster '" + (dir / "scene.json").string() + "' -o '" +
                      (images / "scene.exr").string() + "'")
                   .status,
