@@ -41,3 +41,12 @@ add_test(NAME Example.StencilRasterMatchesRayTracedDemo
 set_tests_properties(Example.StencilRasterMatchesRayTracedDemo PROPERTIES
     LABELS examples
     PASS_REGULAR_EXPRESSION ": 0 of 307200 pixels differ by more than 3/255")
+
+# The main job's suite: every bundled scene as its expect block says, and every fresh reference
+# equal to its golden (exactly on the goldens' CPU ISA and Embree version, else within the
+# thresholds).
+add_test(NAME Validate.BundledSuiteIsAsExpectedAndMatchesTheGoldens
+         COMMAND stencilref validate "${PROJECT_SOURCE_DIR}/scenes" --check-goldens -q
+                 --out "${STENCILREF_TEST_OUTPUT_DIR}/bundled-suite")
+set_tests_properties(Validate.BundledSuiteIsAsExpectedAndMatchesTheGoldens PROPERTIES
+    LABELS validate TIMEOUT 1200)
