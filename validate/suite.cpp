@@ -438,19 +438,25 @@ private:
     double m_seconds = 0.0;
 };
 
-/// Whether every channel of `a` and `b` holds the same bits (NaN payloads aside: a NaN equals a
-/// NaN). Returns the first channel that differs, or empty.
-std::string firstDifferentChannel(const Image& a, const Image& b) {
-    if (a.width() != b.width() || a.height() != b.height())
-        return fmt::format("the size ({}x{} against {}x{})", a.width(), a.height(), b.width(),
-                           b.height());
-    if (a.channelNames() != b.channelNames()) return "the channel list";
-    for (std::size_t c = 0; c < a.channelNames().size(); ++c) {
-        const auto x = a.channel(c), y = b.channel(c);
+/// Whether `golden` and `fresh` have the same channels (by name, in any order) holding the same
+/// bits (NaN payloads aside: a NaN equals a NaN). Returns what differs first, or empty.
+std::string firstDifference(const Image& golden, const Image& fresh) {
+    if (golden.width() != fresh.width() || golden.height() != fresh.height())
+        return fmt::format("the size ({}x{} against {}x{})", fresh.width(), fresh.height(),
+                           golden.width(), golden.height());
+    std::vector<std::string> a = golden.channelNames(), b = fresh.channelNames();
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    if (a != b)
+        return fmt::format("the channels ({} against the golden's {})", fmt::join(b, ","),
+                           fmt::join(a, ","));
+    for (const std::string& name : a) {
+        const auto x = golden.channel(name), y = fresh.channel(name);
         for (std::size_t k = 0; k < x.size(); ++k)
             if (!(x[k] == y[k] || (std::isnan(x[k]) && std::isnan(y[k]))))
-                return fmt::format("channel {} at pixel ({}, {})", a.channelNames()[c],
-                                   k % std::size_t(a.width()), k / std::size_t(a.width()));
+                return fmt::format("channel {} at pixel ({}, {})", name,
+                                   k % std::size_t(golden.width()),
+                                   k / std::size_t(golden.width()));
     }
     return {};
 }
@@ -478,7 +484,7 @@ void SceneJob::checkGolden(int s, const Image& reference) {
         check.exact = isa == metaOf(reference, aov::kMetaCpuIsa) &&
                       embree == metaOf(reference, aov::kMetaEmbreeVersion);
         if (check.exact) {
-            const std::string differs = firstDifferentChannel(golden, reference);
+            const std::string differs = firstDifference(golden, reference);
             if (!differs.empty()) {
                 check.status = RowStatus::Fail;
                 check.message =
