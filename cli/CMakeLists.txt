@@ -7,6 +7,7 @@ add_executable(stencilref
     trace.cpp
     compare.cpp
     validate.cpp
+    bench_compare.cpp
     bench_trace.cpp
     bench_scene.cpp
     progress.cpp

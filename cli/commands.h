@@ -110,6 +110,8 @@ Command addCompareCommand(CLI::App& app);
 Command addBenchTraceCommand(CLI::App& bench);
 /// `bench raster`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchRasterCommand(CLI::App& bench);
+/// `bench compare`: our compare against idiff, whole processes (cli/bench_compare.cpp).
+Command addBenchCompareCommand(CLI::App& bench);
 
 /// Writes `text` to `path` through a temporary file renamed into place; "-" is stdout.
 void writeTextOutput(const std::string& path, const std::string& text);

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
     bench->require_subcommand(1);
     commands.push_back(cli::addBenchRasterCommand(*bench));
     commands.push_back(cli::addBenchTraceCommand(*bench));
+    commands.push_back(cli::addBenchCompareCommand(*bench));
 
     try {
         app.parse(argc, argv);

@@ -159,6 +159,18 @@ TEST(CompareCli, HelpListsEveryFlagWithItsDefault) {
         EXPECT_NE(r.out.find(dflt), std::string::npos) << dflt;
 }
 
+TEST(CompareCli, BenchCompareRunsBothToolsAndEndsWithTheRatio) {
+    // A tiny frame, one run: the benchmark's plumbing, not its figures.
+    const CliRun r = testing::runCli("bench compare --width 64 --height 64 --repeat 1");
+    ASSERT_EQ(r.status, 0) << r.out;
+    for (const char* series :
+         {"idiff ", "ours generic", "ours diagnosis + maps", "idiff -p", "ours --perceptual"})
+        EXPECT_NE(r.out.find(series), std::string::npos) << series;
+    EXPECT_EQ(lastLine(r.out).rfind("ratio ours / idiff, generic comparison, whole process: ", 0),
+              0u)
+        << r.out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad input: exit 2, one error line that names the file.
 
