@@ -64,8 +64,9 @@ void writeReport(const Report& report, const std::filesystem::path& dir) {
     OutputSet outputs;
     for (const auto& [name, bytes] : files) outputs.add(dir / name);
     for (const auto& [name, bytes] : files)
-        outputs.stage(dir / name,
-                      [&](const std::filesystem::path& temporary) { writeBytes(temporary, bytes); });
+        outputs.stage(dir / name, [&](const std::filesystem::path& temporary) {
+            writeBytes(temporary, bytes);
+        });
     outputs.commit();
 }
 

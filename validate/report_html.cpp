@@ -15,8 +15,8 @@
 
 namespace stencilref::validate {
 
-using nlohmann::json;
 using detail::htmlEscape;
+using nlohmann::json;
 
 namespace {
 
@@ -39,13 +39,15 @@ std::string badge(RowStatus status) {
 }
 
 std::string chip(const ClassCount& cls) {
-    const std::string kind = cls.expected ? "expected" : (cls.fails ? "unexpected fails" : "unexpected");
+    const std::string kind =
+        cls.expected ? "expected" : (cls.fails ? "unexpected fails" : "unexpected");
     const std::string title = fmt::format("{}: {} px, {}{}", cls.name, cls.pixels,
                                           cls.expected ? "expected" : "not expected",
                                           cls.fails ? ", over its budget" : "");
-    return fmt::format("<span class=\"chip {}\" style=\"--c:{}\" title=\"{}\"><i></i>{}{} <b>{}</b></span>",
-                       kind, classColourHex(cls.name), htmlEscape(title),
-                       cls.expected ? "&#10003;" : "", htmlEscape(cls.name), cls.pixels);
+    return fmt::format(
+        "<span class=\"chip {}\" style=\"--c:{}\" title=\"{}\"><i></i>{}{} <b>{}</b></span>", kind,
+        classColourHex(cls.name), htmlEscape(title), cls.expected ? "&#10003;" : "",
+        htmlEscape(cls.name), cls.pixels);
 }
 
 std::string chips(const Row& row) {
@@ -86,10 +88,10 @@ std::string commandsCell(const Row& row) {
     if (row.commands.empty()) return "";
     std::string text;
     for (const std::string& command : row.commands) text += command + "\n";
-    return fmt::format("<details class=\"cmds\"><summary>{} cmd{}</summary><pre>{}</pre>"
-                       "<button class=\"copy\" type=\"button\">copy</button></details>",
-                       row.commands.size(), row.commands.size() == 1 ? "" : "s",
-                       htmlEscape(text));
+    return fmt::format(
+        "<details class=\"cmds\"><summary>{} cmd{}</summary><pre>{}</pre>"
+        "<button class=\"copy\" type=\"button\">copy</button></details>",
+        row.commands.size(), row.commands.size() == 1 ? "" : "s", htmlEscape(text));
 }
 
 std::string verdictCell(const Row& row) {
@@ -132,9 +134,12 @@ struct Counts {
 Counts countRows(const Report& report) {
     Counts c;
     for (const Row& row : report.rows) {
-        if (row.status == RowStatus::Pass) ++c.pass;
-        else if (row.status == RowStatus::Fail) ++c.fail;
-        else ++c.error;
+        if (row.status == RowStatus::Pass)
+            ++c.pass;
+        else if (row.status == RowStatus::Fail)
+            ++c.fail;
+        else
+            ++c.error;
     }
     return c;
 }
@@ -143,7 +148,8 @@ std::string settingsText(const ReportSettings& s) {
     std::string out = fmt::format("stencilref {} · spp {} · {}", htmlEscape(s.toolVersion), s.spp,
                                   s.testMode ? "--test: the user's images" : "rasterizer variants");
     if (!s.shard.empty()) out += " · shard " + htmlEscape(s.shard);
-    return out + fmt::format(" · {} scene file{}", s.scenes.size(), s.scenes.size() == 1 ? "" : "s");
+    return out +
+           fmt::format(" · {} scene file{}", s.scenes.size(), s.scenes.size() == 1 ? "" : "s");
 }
 
 std::string timeText(const Report& r) {
@@ -166,7 +172,8 @@ std::string goldensText(const Report& r) {
     }
     std::string out = fmt::format("{} checked: {} exact, {} tolerant", r.goldens.size(), exact,
                                   r.goldens.size() - exact);
-    for (const std::string& why : whys) out += " <span class=\"dim\">(" + htmlEscape(why) + ")</span>";
+    for (const std::string& why : whys)
+        out += " <span class=\"dim\">(" + htmlEscape(why) + ")</span>";
     out += failing == 0 ? std::string(" · <span class=\"t-pass\">all pass</span>")
                         : fmt::format(" · <span class=\"t-fail\">{} not as stored</span>", failing);
     return out + (r.goldensUpdated ? " · <b>updated</b>" : "");
@@ -210,11 +217,12 @@ std::string goldensTable(const Report& report) {
         "<h2 class=\"section\">goldens</h2><table class=\"rows goldens\"><thead><tr><th>status"
         "</th><th>scene</th><th>set</th><th>check</th><th>message</th></tr></thead><tbody>\n";
     for (const GoldenCheck& g : report.goldens)
-        out += fmt::format("<tr><td>{}</td><td><b>{}</b></td><td class=\"mono\">{}</td><td>{}</td>"
-                           "<td class=\"msg\">{}</td></tr>\n",
-                           badge(g.status), htmlEscape(g.scene), g.set,
-                           g.exact ? std::string("exact") : "tolerant " + htmlEscape(g.why),
-                           htmlEscape(g.message));
+        out += fmt::format(
+            "<tr><td>{}</td><td><b>{}</b></td><td class=\"mono\">{}</td><td>{}</td>"
+            "<td class=\"msg\">{}</td></tr>\n",
+            badge(g.status), htmlEscape(g.scene), g.set,
+            g.exact ? std::string("exact") : "tolerant " + htmlEscape(g.why),
+            htmlEscape(g.message));
     return out + "</tbody></table>\n";
 }
 
@@ -234,24 +242,40 @@ std::string urlOrEmpty(const std::string& path) {
 json rowJson(const Row& row) {
     json classes = json::array();
     for (const ClassCount& c : row.classes)
-        classes.push_back({{"name", c.name}, {"pixels", c.pixels}, {"fails", c.fails},
-                           {"expected", c.expected}, {"colour", classColourHex(c.name)}});
+        classes.push_back({{"name", c.name},
+                           {"pixels", c.pixels},
+                           {"fails", c.fails},
+                           {"expected", c.expected},
+                           {"colour", classColourHex(c.name)}});
     const RowMetrics& m = row.metrics;
-    return {{"status", rowStatusName(row.status)}, {"scene", row.scene},
-            {"sceneFile", row.sceneFile},          {"set", row.set},
-            {"reference", row.reference},          {"variant", row.variant},
-            {"expected", row.expected},            {"verdict", row.verdict},
-            {"reason", row.reason},                {"message", row.message},
-            {"classes", classes},                  {"commands", row.commands},
-            {"metrics", {{"mean", m.meanError}, {"max", m.maxError}, {"maxX", m.maxX},
-                         {"maxY", m.maxY}, {"rmse", m.rmse},
-                         {"psnr", m.psnr ? json(*m.psnr) : json(nullptr)}, {"p99", m.p99},
-                         {"overFail", m.pixelsOverFail}, {"overWarn", m.pixelsOverWarn},
-                         {"pixels", m.pixels}}},
-            {"images", {{"reference", urlOrEmpty(row.images.reference)},
-                        {"test", urlOrEmpty(row.images.test)},
-                        {"diff", urlOrEmpty(row.images.diff)},
-                        {"classes", urlOrEmpty(row.images.classes)}}}};
+    return {{"status", rowStatusName(row.status)},
+            {"scene", row.scene},
+            {"sceneFile", row.sceneFile},
+            {"set", row.set},
+            {"reference", row.reference},
+            {"variant", row.variant},
+            {"expected", row.expected},
+            {"verdict", row.verdict},
+            {"reason", row.reason},
+            {"message", row.message},
+            {"classes", classes},
+            {"commands", row.commands},
+            {"metrics",
+             {{"mean", m.meanError},
+              {"max", m.maxError},
+              {"maxX", m.maxX},
+              {"maxY", m.maxY},
+              {"rmse", m.rmse},
+              {"psnr", m.psnr ? json(*m.psnr) : json(nullptr)},
+              {"p99", m.p99},
+              {"overFail", m.pixelsOverFail},
+              {"overWarn", m.pixelsOverWarn},
+              {"pixels", m.pixels}}},
+            {"images",
+             {{"reference", urlOrEmpty(row.images.reference)},
+              {"test", urlOrEmpty(row.images.test)},
+              {"diff", urlOrEmpty(row.images.diff)},
+              {"classes", urlOrEmpty(row.images.classes)}}}};
 }
 
 std::string pageData(const Report& report, const std::vector<std::size_t>& order) {
@@ -260,11 +284,15 @@ std::string pageData(const Report& report, const std::vector<std::size_t>& order
     const Environment& e = report.environment;
     const json data = {{"rows", rows},
                        {"legend", legendJson()},
-                       {"environment", {{"CPU", e.cpu}, {"ISA", e.isa},
-                                        {"Embree", e.embreeVersion}, {"Mesa", e.mesaVersion},
-                                        {"LLVM", e.llvmVersion}, {"GL", e.glRenderer},
-                                        {"OpenImageIO", e.openImageIOVersion},
-                                        {"stencilref", report.settings.toolVersion}}}};
+                       {"environment",
+                        {{"CPU", e.cpu},
+                         {"ISA", e.isa},
+                         {"Embree", e.embreeVersion},
+                         {"Mesa", e.mesaVersion},
+                         {"LLVM", e.llvmVersion},
+                         {"GL", e.glRenderer},
+                         {"OpenImageIO", e.openImageIOVersion},
+                         {"stencilref", report.settings.toolVersion}}}};
     return detail::scriptSafeJson(data.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
@@ -272,8 +300,9 @@ std::string pageData(const Report& report, const std::vector<std::size_t>& order
 
 std::string reportHtml(const Report& report) {
     const std::vector<std::size_t> order = detail::displayOrder(report.rows);
-    std::string out = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-                      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
+    std::string out =
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
     out += fmt::format("<title>stencilref validate: {} ({} rows)</title>\n",
                        rowStatusName(report.status()), report.rows.size());
     out += std::string("<style>") + kCss + "</style>\n</head>\n<body>\n";

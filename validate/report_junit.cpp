@@ -22,8 +22,8 @@ std::string failureSummary(const Row& row) {
     for (const ClassCount& c : row.classes) {
         if (c.pixels == 0 && !c.expected) continue;
         if (!out.empty()) out += "; ";
-        const char* how = c.expected ? (c.pixels == 0 ? "expected, missing" : "expected")
-                                     : "unexpected";
+        const char* how =
+            c.expected ? (c.pixels == 0 ? "expected, missing" : "expected") : "unexpected";
         out += fmt::format("{} {} px ({}{})", c.name, c.pixels, how, c.fails ? ", fails" : "");
     }
     if (out.empty()) out = row.verdict.empty() ? "no classes" : "verdict " + row.verdict;
@@ -44,13 +44,12 @@ std::string rowDetails(const Row& row) {
 }
 
 std::string rowCase(const Row& row) {
-    std::string out = fmt::format("  <testcase classname=\"{}\" name=\"{}\" time=\"{:.3f}\"",
-                                  attr(row.scene), attr(fmt::format("{}/{}", row.set, row.variant)),
-                                  row.seconds);
+    std::string out =
+        fmt::format("  <testcase classname=\"{}\" name=\"{}\" time=\"{:.3f}\"", attr(row.scene),
+                    attr(fmt::format("{}/{}", row.set, row.variant)), row.seconds);
     if (row.status == RowStatus::Pass) return out + "/>\n";
     const char* tag = row.status == RowStatus::Error ? "error" : "failure";
-    const std::string message =
-        row.status == RowStatus::Error ? row.message : failureSummary(row);
+    const std::string message = row.status == RowStatus::Error ? row.message : failureSummary(row);
     return out + fmt::format(">\n    <{0} message=\"{1}\" type=\"{2}\">{3}</{0}>\n  </testcase>\n",
                              tag, attr(message), row.status == RowStatus::Error ? "error" : "fail",
                              xmlEscape(rowDetails(row)));
@@ -61,11 +60,12 @@ std::string goldenCase(const GoldenCheck& g) {
                                   attr(g.scene), attr(fmt::format("golden/{}", g.set)));
     const std::string check = g.exact ? "exact" : "tolerant: " + g.why;
     if (g.status == RowStatus::Pass)
-        return out + fmt::format(">\n    <system-out>{}</system-out>\n  </testcase>\n",
-                                 xmlEscape(check));
+        return out +
+               fmt::format(">\n    <system-out>{}</system-out>\n  </testcase>\n", xmlEscape(check));
     const char* tag = g.status == RowStatus::Error ? "error" : "failure";
-    return out + fmt::format(">\n    <{0} message=\"{1}\" type=\"golden\">{2}</{0}>\n  </testcase>\n",
-                             tag, attr(g.message), xmlEscape(check + "\n" + g.message));
+    return out +
+           fmt::format(">\n    <{0} message=\"{1}\" type=\"golden\">{2}</{0}>\n  </testcase>\n",
+                       tag, attr(g.message), xmlEscape(check + "\n" + g.message));
 }
 
 }  // namespace
@@ -82,11 +82,11 @@ std::string reportJunit(const Report& report) {
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"stencilref validate\" "
         "tests=\"{}\" failures=\"{}\" errors=\"{}\" skipped=\"0\" time=\"{:.3f}\">\n",
         report.rows.size() + report.goldens.size(), failures, errors, report.totalSeconds);
-    out += fmt::format("  <properties>\n    <property name=\"toolVersion\" value=\"{}\"/>\n"
-                       "    <property name=\"spp\" value=\"{}\"/>\n"
-                       "    <property name=\"shard\" value=\"{}\"/>\n  </properties>\n",
-                       attr(report.settings.toolVersion), report.settings.spp,
-                       attr(report.settings.shard));
+    out += fmt::format(
+        "  <properties>\n    <property name=\"toolVersion\" value=\"{}\"/>\n"
+        "    <property name=\"spp\" value=\"{}\"/>\n"
+        "    <property name=\"shard\" value=\"{}\"/>\n  </properties>\n",
+        attr(report.settings.toolVersion), report.settings.spp, attr(report.settings.shard));
     for (const std::size_t i : detail::displayOrder(report.rows)) out += rowCase(report.rows[i]);
     for (const GoldenCheck& g : report.goldens) out += goldenCase(g);
     return out + "</testsuite>\n";

@@ -16,9 +16,12 @@ constexpr std::size_t kMaxPassRows = 40;
 
 std::string statusCell(RowStatus status) {
     switch (status) {
-        case RowStatus::Pass: return "✅ pass";
-        case RowStatus::Fail: return "❌ fail";
-        case RowStatus::Error: return "⚠️ error";
+        case RowStatus::Pass:
+            return "✅ pass";
+        case RowStatus::Fail:
+            return "❌ fail";
+        case RowStatus::Error:
+            return "⚠️ error";
     }
     return "error";
 }
@@ -27,10 +30,9 @@ std::string totalsLine(const Report& r) {
     std::size_t pass = 0, fail = 0, error = 0;
     for (const Row& row : r.rows)
         (row.status == RowStatus::Pass ? pass : row.status == RowStatus::Fail ? fail : error) += 1;
-    std::string out = fmt::format("{} rows: {} error, {} fail, {} pass · {} wall, {} CPU",
-                                  r.rows.size(), error, fail, pass,
-                                  detail::formatSeconds(r.totalSeconds),
-                                  detail::formatSeconds(r.cpuSeconds));
+    std::string out = fmt::format(
+        "{} rows: {} error, {} fail, {} pass · {} wall, {} CPU", r.rows.size(), error, fail, pass,
+        detail::formatSeconds(r.totalSeconds), detail::formatSeconds(r.cpuSeconds));
     if (!r.slowestScene.empty())
         out += fmt::format(" · slowest {} ({})", markdownCell(r.slowestScene),
                            detail::formatSeconds(r.slowestSeconds));
@@ -44,10 +46,11 @@ std::string goldensLine(const Report& r) {
         exact += g.exact ? 1 : 0;
         bad += g.status == RowStatus::Pass ? 0 : 1;
     }
-    return fmt::format("Goldens: {} checked ({} exact, {} tolerant), {}{}.", r.goldens.size(),
-                       exact, r.goldens.size() - exact,
-                       bad == 0 ? std::string("all as stored") : fmt::format("{} not as stored", bad),
-                       r.goldensUpdated ? ", updated" : "");
+    return fmt::format(
+        "Goldens: {} checked ({} exact, {} tolerant), {}{}.", r.goldens.size(), exact,
+        r.goldens.size() - exact,
+        bad == 0 ? std::string("all as stored") : fmt::format("{} not as stored", bad),
+        r.goldensUpdated ? ", updated" : "");
 }
 
 std::string tableRow(const Row& row) {
@@ -59,8 +62,8 @@ std::string tableRow(const Row& row) {
 }  // namespace
 
 std::string reportSummary(const Report& report) {
-    std::string out = fmt::format("## stencilref validate: {}\n\n{}\n", rowStatusName(report.status()),
-                                  totalsLine(report));
+    std::string out = fmt::format("## stencilref validate: {}\n\n{}\n",
+                                  rowStatusName(report.status()), totalsLine(report));
     const std::string goldens = goldensLine(report);
     if (!goldens.empty()) out += "\n" + goldens + "\n";
     if (report.rows.empty()) return out;

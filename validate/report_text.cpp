@@ -20,10 +20,14 @@ std::size_t utf8Length(std::string_view text, std::size_t i) {
     if (lead < 0x80) return 1;
     std::size_t length = 0;
     std::uint32_t min = 0;
-    if ((lead & 0xE0) == 0xC0) length = 2, min = 0x80;
-    else if ((lead & 0xF0) == 0xE0) length = 3, min = 0x800;
-    else if ((lead & 0xF8) == 0xF0) length = 4, min = 0x10000;
-    else return 0;
+    if ((lead & 0xE0) == 0xC0)
+        length = 2, min = 0x80;
+    else if ((lead & 0xF0) == 0xE0)
+        length = 3, min = 0x800;
+    else if ((lead & 0xF8) == 0xF0)
+        length = 4, min = 0x10000;
+    else
+        return 0;
     if (i + length > text.size()) return 0;
     std::uint32_t code = lead & (0x7Fu >> length);
     for (std::size_t k = 1; k < length; ++k) {
@@ -62,12 +66,23 @@ std::string htmlEscape(std::string_view text) {
     std::string out;
     for (const char c : validUtf8(text)) {
         switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&#39;"; break;
-            default: out += c;
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            case '\'':
+                out += "&#39;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -81,15 +96,32 @@ std::string xmlEscape(std::string_view text, bool attribute) {
             continue;
         }
         switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&apos;"; break;
-            case '\n': out += attribute ? "&#10;" : "\n"; break;
-            case '\r': out += attribute ? "&#13;" : "\r"; break;
-            case '\t': out += attribute ? "&#9;" : "\t"; break;
-            default: out += c;
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            case '\'':
+                out += "&apos;";
+                break;
+            case '\n':
+                out += attribute ? "&#10;" : "\n";
+                break;
+            case '\r':
+                out += attribute ? "&#13;" : "\r";
+                break;
+            case '\t':
+                out += attribute ? "&#9;" : "\t";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -99,15 +131,31 @@ std::string markdownCell(std::string_view text) {
     std::string out;
     for (const char c : validUtf8(text)) {
         switch (c) {
-            case '\\': out += "\\\\"; break;
-            case '|': out += "\\|"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '&': out += "&amp;"; break;
-            case '`': out += "\\`"; break;
-            case '\r': break;
-            case '\n': out += "<br>"; break;
-            default: out += c;
+            case '\\':
+                out += "\\\\";
+                break;
+            case '|':
+                out += "\\|";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '&':
+                out += "&amp;";
+                break;
+            case '`':
+                out += "\\`";
+                break;
+            case '\r':
+                break;
+            case '\n':
+                out += "<br>";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -118,12 +166,18 @@ std::string scriptSafeJson(std::string_view json) {
     out.reserve(json.size());
     for (std::size_t i = 0; i < json.size(); ++i) {
         const char c = json[i];
-        if (c == '<') out += "\\u003c";
-        else if (c == '>') out += "\\u003e";
-        else if (c == '&') out += "\\u0026";
-        else if (json.substr(i, 3) == "\xE2\x80\xA8") out += "\\u2028", i += 2;
-        else if (json.substr(i, 3) == "\xE2\x80\xA9") out += "\\u2029", i += 2;
-        else out += c;
+        if (c == '<')
+            out += "\\u003c";
+        else if (c == '>')
+            out += "\\u003e";
+        else if (c == '&')
+            out += "\\u0026";
+        else if (json.substr(i, 3) == "\xE2\x80\xA8")
+            out += "\\u2028", i += 2;
+        else if (json.substr(i, 3) == "\xE2\x80\xA9")
+            out += "\\u2029", i += 2;
+        else
+            out += c;
     }
     return out;
 }

@@ -94,10 +94,10 @@ TEST(SceneExpectations, SetsKeepTheirOrderAndMergeThresholdsKeyByKey) {
     EXPECT_EQ(a.expect[0].pointer, "/expectations/0/expect/stencil");
     const ExpectationSet& b = s.expectations[1];
     EXPECT_FALSE(b.reference.maxDepth.has_value());
-    EXPECT_EQ(b.thresholds.fail, 4.0);          // the top level's
-    EXPECT_EQ(b.thresholds.failPercent, 0.5);   // the set's over the top level's
+    EXPECT_EQ(b.thresholds.fail, 4.0);         // the top level's
+    EXPECT_EQ(b.thresholds.failPercent, 0.5);  // the set's over the top level's
     EXPECT_EQ(b.thresholds.edgeBudget, 1.0);
-    EXPECT_EQ(b.thresholds.warn, 2.0);          // the set's own
+    EXPECT_EQ(b.thresholds.warn, 2.0);  // the set's own
     EXPECT_FALSE(b.thresholds.edgeRadius.has_value());
     ASSERT_EQ(b.expect.size(), 2u);
     EXPECT_EQ(b.expect[0].variant, "stencil");
@@ -225,8 +225,7 @@ TEST(SceneExpectations, SetsAreCheckedAtTheirPointers) {
     expectError(j, "/expectations", "expected a non-empty array of expectation sets, got []");
     j["expectations"] = {{{"reference", {{"max_depth", 1}}}}};
     expectError(j, "/expectations/0", "an expectation set needs an \"expect\" block");
-    j["expectations"] = {{{"expect", {{"stencil", "pass"}}}},
-                         {{"expct", {{"stencil", "pass"}}}}};
+    j["expectations"] = {{{"expect", {{"stencil", "pass"}}}}, {{"expct", {{"stencil", "pass"}}}}};
     expectError(j, "/expectations/1/expct",
                 "unknown key \"expct\" in an expectation set (did you mean \"expect\"?)");
     j["expectations"] = {{{"expect", {{"stencil", "pass"}}}},

@@ -42,9 +42,9 @@ TEST(ExpectationNames, VariantsAreStencilNaiveAndTheSevenToggles) {
 
 TEST(ExpectationNames, ClassesAreComparesNine) {
     EXPECT_EQ(classNames(),
-              (std::vector<std::string>{"nonfinite", "edge", "mirror_leak",
-                                        "reflection_mismatch", "double_blend", "shadow_overhang",
-                                        "false_shadow", "missing_shadow", "other"}));
+              (std::vector<std::string>{"nonfinite", "edge", "mirror_leak", "reflection_mismatch",
+                                        "double_blend", "shadow_overhang", "false_shadow",
+                                        "missing_shadow", "other"}));
 }
 
 TEST(ExpectationNames, EveryVariantAndEveryClassIsAccepted) {

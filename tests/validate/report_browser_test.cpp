@@ -63,15 +63,17 @@ std::string readFile(const fs::path& path) {
 
 std::size_t occurrences(const std::string& text, const std::string& what) {
     std::size_t n = 0;
-    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+        ++n;
     return n;
 }
 
 TEST(ReportBrowser, SelfTestRendersEveryRowAndFlips) {
     const std::string chromium = findChromium();
-    if (chromium.empty()) GTEST_SKIP() << "chromium is not installed: the page is not run in a browser";
-    const fs::path dir = fs::temp_directory_path() /
-                         ("stencilref-report-browser-" + std::to_string(::getpid()));
+    if (chromium.empty())
+        GTEST_SKIP() << "chromium is not installed: the page is not run in a browser";
+    const fs::path dir =
+        fs::temp_directory_path() / ("stencilref-report-browser-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     Report report = testing::sampleReport();
@@ -83,9 +85,10 @@ TEST(ReportBrowser, SelfTestRendersEveryRowAndFlips) {
     const std::string command =
         "timeout 90 " + chromium +
         " --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking"
-        " --disable-dev-shm-usage --user-data-dir='" + (dir / "profile").string() +
-        "' --virtual-time-budget=5000 --dump-dom 'file://" + (dir / "index.html").string() +
-        "#selftest' > '" + dump.string() + "' 2> '" + (dir / "chromium.log").string() + "'";
+        " --disable-dev-shm-usage --user-data-dir='" +
+        (dir / "profile").string() + "' --virtual-time-budget=5000 --dump-dom 'file://" +
+        (dir / "index.html").string() + "#selftest' > '" + dump.string() + "' 2> '" +
+        (dir / "chromium.log").string() + "'";
     ASSERT_EQ(std::system(command.c_str()), 0) << command << "\n" << readFile(dir / "chromium.log");
     const std::string dom = readFile(dump);
     EXPECT_NE(dom.find("<pre id=\"selftest\">rows=3/3 detail=ok flip=ok swipe=ok side=4</pre>"),

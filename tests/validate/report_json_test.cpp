@@ -188,7 +188,8 @@ TEST(MergeReports, RefusesASceneInTwoShards) {
 }
 
 TEST(MergeReports, RefusesASceneInNoShard) {
-    EXPECT_EQ(mergeError({shard(0)}), "merge: scene scenes/teapot.json of the suite is in no shard");
+    EXPECT_EQ(mergeError({shard(0)}),
+              "merge: scene scenes/teapot.json of the suite is in no shard");
     EXPECT_EQ(mergeError({}), "merge: no reports to merge");
 }
 

@@ -23,7 +23,8 @@ using testing::sampleReport;
 
 std::size_t occurrences(const std::string& text, const std::string& what) {
     std::size_t n = 0;
-    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+        ++n;
     return n;
 }
 
@@ -40,11 +41,13 @@ TEST(ReportHtml, EscapesHostileStrings) {
     EXPECT_EQ(occurrences(html, "<script"), 2u);
     EXPECT_EQ(occurrences(html, "<img src=x"), 0u);
     EXPECT_EQ(occurrences(html, "onerror=alert(1)>"), 0u);
-    EXPECT_NE(html.find("&lt;/script&gt;&lt;img src=x onerror=alert(1)&gt; &quot;q&quot; &#39;a&#39; "
-                        "&amp; ]]&gt; | new\nline"),
-              std::string::npos);
+    EXPECT_NE(
+        html.find("&lt;/script&gt;&lt;img src=x onerror=alert(1)&gt; &quot;q&quot; &#39;a&#39; "
+                  "&amp; ]]&gt; | new\nline"),
+        std::string::npos);
     EXPECT_EQ(occurrences(html, "\"><script>alert(1)"), 0u);  // the image path, as a URL
-    EXPECT_NE(html.find("diff.png%22%3E%3Cscript%3Ealert%281%29%3C/script%3E.png"), std::string::npos);
+    EXPECT_NE(html.find("diff.png%22%3E%3Cscript%3Ealert%281%29%3C/script%3E.png"),
+              std::string::npos);
 }
 
 TEST(ReportHtml, ScriptDataIsJsonWithoutMarkup) {
@@ -59,7 +62,10 @@ TEST(ReportHtml, ScriptDataIsJsonWithoutMarkup) {
 
 TEST(ReportHtml, EscapesLineSeparatorsInScriptData) {
     Report report = sampleReport();
-    report.rows[0].message = "a\xE2\x80\xA8" "b\xE2\x80\xA9" "c";
+    report.rows[0].message =
+        "a\xE2\x80\xA8"
+        "b\xE2\x80\xA9"
+        "c";
     const std::string data = pageData(reportHtml(report));
     EXPECT_EQ(data.find("\xE2\x80\xA8"), std::string::npos);
     EXPECT_NE(data.find("a\\u2028b\\u2029c"), std::string::npos);
@@ -79,7 +85,8 @@ TEST(ReportHtml, RowsFailuresFirstWithClassColours) {
     ASSERT_NE(pass, std::string::npos);
     EXPECT_LT(error, fail);
     EXPECT_LT(fail, pass);
-    EXPECT_NE(html.find("class=\"chip unexpected fails\" style=\"--c:#00ffff\""), std::string::npos);
+    EXPECT_NE(html.find("class=\"chip unexpected fails\" style=\"--c:#00ffff\""),
+              std::string::npos);
     EXPECT_NE(html.find("class=\"chip expected\" style=\"--c:#ffff00\""), std::string::npos);
     EXPECT_NE(html.find("src=\"rows/teapot-0-naive/classes.png\""), std::string::npos);
     EXPECT_EQ(html.find("http"), std::string::npos);  // nothing from the network
@@ -116,8 +123,9 @@ TEST(ReportSummary, TableFailuresFirstWithTotals) {
     EXPECT_NE(md.find("## stencilref validate: error"), std::string::npos);
     EXPECT_NE(md.find("3 rows: 1 error, 1 fail, 1 pass"), std::string::npos);
     EXPECT_NE(md.find("| status | scene | variant | expected | found |"), std::string::npos);
-    const std::size_t fail = md.find("| ❌ fail | teapot | naive | pass | edge 212, mirror_leak 9120, "
-                                     "double_blend 3814 |");
+    const std::size_t fail = md.find(
+        "| ❌ fail | teapot | naive | pass | edge 212, mirror_leak 9120, "
+        "double_blend 3814 |");
     ASSERT_NE(fail, std::string::npos) << md;
     EXPECT_LT(md.find("| ⚠️ error | broken |"), fail);
     EXPECT_LT(fail, md.find("| ✅ pass | demo | stencil | edge | edge 61 |"));
@@ -138,8 +146,8 @@ TEST(ReportSummary, EscapesCells) {
 }
 
 TEST(WriteReport, WritesTheFourFiles) {
-    const fs::path dir = fs::temp_directory_path() /
-                         ("stencilref-write-report-" + std::to_string(::getpid()));
+    const fs::path dir =
+        fs::temp_directory_path() / ("stencilref-write-report-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     const Report report = sampleReport();

@@ -30,7 +30,7 @@ inline Row failingRow() {
                  {"double_blend", 3814, true, false}};
     r.metrics = {3.82, 181.0, 402, 233, 17.6, 23.2, 96.0, 307200, 13640, 13146};
     r.images = {"rows/teapot-0-naive/reference.png", "rows/teapot-0-naive/test.png",
-                "rows/teapot-0-naive/diff.png", "rows/teapot-0-naive/classes.png",
+                "rows/teapot-0-naive/diff.png",      "rows/teapot-0-naive/classes.png",
                 "rows/teapot-0-naive/reference.exr", "rows/teapot-0-naive/test.exr"};
     r.commands = {"stencilref trace scenes/teapot.json --max-depth 1 -o ref.exr",
                   "stencilref raster scenes/teapot.json --variant naive -o test.exr",
@@ -65,8 +65,12 @@ inline Row passingRow() {
     r.message.clear();
     r.classes = {{"edge", 61, false, true}};
     r.metrics = {0.04, 12.0, 311, 120, 0.5, std::nullopt, 0.0, 307200, 61, 61};
-    r.images = {"rows/demo-0-stencil/reference.png", "rows/demo-0-stencil/test.png",
-                "rows/demo-0-stencil/diff.png", "rows/demo-0-stencil/classes.png", "", ""};
+    r.images = {"rows/demo-0-stencil/reference.png",
+                "rows/demo-0-stencil/test.png",
+                "rows/demo-0-stencil/diff.png",
+                "rows/demo-0-stencil/classes.png",
+                "",
+                ""};
     r.seconds = 1.05;
     return r;
 }
@@ -74,14 +78,14 @@ inline Row passingRow() {
 /// Three rows (fail, error, pass) sorted by scene file, two golden checks, every field set.
 inline Report sampleReport() {
     Report report;
-    report.settings = {"0.1.0", 1, false, "",
-                       {"scenes/broken.json", "scenes/demo.json", "scenes/teapot.json"}};
-    report.environment = {"AMD EPYC 7B13 64-Core Processor", "AVX2", "3.13.5", "22.3.6",
-                          "15.0.6", "llvmpipe (LLVM 15.0.6, 256 bits)", "2.4.7"};
+    report.settings = {
+        "0.1.0", 1, false, "", {"scenes/broken.json", "scenes/demo.json", "scenes/teapot.json"}};
+    report.environment = {"AMD EPYC 7B13 64-Core Processor",  "AVX2", "3.13.5", "22.3.6", "15.0.6",
+                          "llvmpipe (LLVM 15.0.6, 256 bits)", "2.4.7"};
     report.rows = {errorRow(), passingRow(), failingRow()};
-    report.goldens = {{"demo", 0, true, "", RowStatus::Pass, ""},
-                      {"teapot", 0, false, "golden made on AVX512, this CPU runs AVX2",
-                       RowStatus::Pass, ""}};
+    report.goldens = {
+        {"demo", 0, true, "", RowStatus::Pass, ""},
+        {"teapot", 0, false, "golden made on AVX512, this CPU runs AVX2", RowStatus::Pass, ""}};
     report.totalSeconds = 3.5;
     report.cpuSeconds = 6.2;
     report.slowestScene = "teapot";
