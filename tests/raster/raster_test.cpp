@@ -25,6 +25,7 @@
 #include "scenes/matrices.h"
 #include "scenes/meshes.h"
 #include "scenes/scenes.h"
+#include "tests/support/scene_builder.h"
 
 namespace stencilref::raster {
 namespace {
@@ -33,6 +34,15 @@ using scenes::Mesh;
 using scenes::Object;
 using scenes::Scene;
 using scenes::Transform;
+using testing::addMaterial;
+using testing::addObject;
+using testing::saveIfFailed;
+
+/// Writes the two images a failing test compared (suffixes _a and _b).
+void saveImagesIfFailed(const Image& a, const Image& b) {
+    saveIfFailed(a, "_a");
+    saveIfFailed(b, "_b");
+}
 
 const std::filesystem::path kOutputDir =
     std::filesystem::path(STENCILREF_TEST_OUTPUT_DIR) / "raster";
@@ -49,22 +59,9 @@ Scene makeBaseScene(int w, int h) {
     scene.shadow = scenes::ShadowSettings{0, 0.5f};
     scene.materials.push_back(scenes::defaultMaterial());
     for (glm::vec3 albedo : {glm::vec3(0.3f, 0.65f, 0.25f), glm::vec3(0.7f, 0.45f, 0.2f),
-                             glm::vec3(0.6f, 0.65f, 0.7f)}) {
-        scenes::Material m;
-        m.name = "m" + std::to_string(scene.materials.size());
-        m.albedo = albedo;
-        scene.materials.push_back(m);
-    }
+                             glm::vec3(0.6f, 0.65f, 0.7f)})
+        addMaterial(scene, albedo);
     return scene;
-}
-
-Object& addObject(Scene& scene, const std::string& name, const Mesh& mesh, int material,
-                  const Transform& t = {}) {
-    Object& o = scene.objects.emplace_back();
-    o.name = name;
-    o.mesh = scenes::transformMesh(mesh, t.matrix());
-    o.material = material;
-    return o;
 }
 
 void finish(Scene& scene) {
@@ -110,16 +107,6 @@ RasterConfig configWithout(bool Protections::*protection) {
     RasterConfig c;
     c.protections.*protection = false;
     return c;
-}
-
-/// Writes the images a failing test compared.
-void saveOnFailure(const std::string& name, const Image& a, const Image& b) {
-    if (!::testing::Test::HasFailure()) return;
-    std::filesystem::create_directories(kOutputDir);
-    writeImage(a, kOutputDir / (name + "_a.exr"));
-    writeImage(a, kOutputDir / (name + "_a.png"));
-    writeImage(b, kOutputDir / (name + "_b.exr"));
-    writeImage(b, kOutputDir / (name + "_b.png"));
 }
 
 int countPixels(const Image& image, const std::function<bool(int, int)>& predicate) {
@@ -181,7 +168,7 @@ TEST(LectureDemo, StencilDrawsReflectionAndShadowWhereTheyBelong) {
     EXPECT_EQ(m.at(aov::kMetaShadowAlpha), "0.5");
     EXPECT_FALSE(m.at(aov::kMetaGlRenderer).empty());
     EXPECT_FALSE(m.at(aov::kMetaMesaVersion).empty());
-    if (::testing::Test::HasFailure()) saveOnFailure("lecture_demo", image, image);
+    saveIfFailed(image);
 }
 
 TEST(MirrorStencil, NaiveVariantPaintsReflectedPixelsOutsideTheMirror) {
@@ -204,7 +191,7 @@ TEST(MirrorStencil, NaiveVariantPaintsReflectedPixelsOutsideTheMirror) {
     EXPECT_GT(leaked(toggled), 50);
     EXPECT_EQ(toggled.metadata().at(aov::kMetaVariant), "no-mirror-stencil");
     EXPECT_EQ(toggled.metadata().at(aov::kMetaToggles), "no-mirror-stencil");
-    saveOnFailure("leak", stencil, naive);
+    saveImagesIfFailed(stencil, naive);
 }
 
 // --- mirrors ------------------------------------------------------------------------------------
@@ -274,7 +261,7 @@ TEST(Mirror, ReflectionMatchesTheMirroredSceneDrawnDirectly) {
         }
     EXPECT_GT(compared, 2000);
     EXPECT_LE(off, compared / 100) << off << " of " << compared << " mirror pixels differ";
-    saveOnFailure("mirrored_scene", image, oracle);
+    saveImagesIfFailed(image, oracle);
 }
 
 TEST(CullFlip, WithoutItTheReflectedBoxIsDrawnInsideOut) {
@@ -295,7 +282,7 @@ TEST(CullFlip, WithoutItTheReflectedBoxIsDrawnInsideOut) {
             }
     ASSERT_GT(both, 50);
     EXPECT_GT((sumBad - sumGood) / both, 0.3);
-    saveOnFailure("cull_flip", good, bad);
+    saveImagesIfFailed(good, bad);
 }
 
 TEST(ClipPlane, WithoutItWhatIsBehindTheMirrorAppearsInIt) {
@@ -310,7 +297,7 @@ TEST(ClipPlane, WithoutItWhatIsBehindTheMirrorAppearsInIt) {
     };
     EXPECT_EQ(behindInMirror(good), 0);
     EXPECT_GT(behindInMirror(bad), 50);
-    saveOnFailure("clip_plane", good, bad);
+    saveImagesIfFailed(good, bad);
 }
 
 TEST(DepthReset, WithoutItTheReflectionIsHiddenBehindTheMirror) {
@@ -328,7 +315,7 @@ TEST(DepthReset, WithoutItTheReflectionIsHiddenBehindTheMirror) {
     EXPECT_GT(mirror, 2000);
     EXPECT_EQ(reflected(good), mirror);
     EXPECT_EQ(reflected(bad), 0);
-    saveOnFailure("depth_reset", good, bad);
+    saveImagesIfFailed(good, bad);
 }
 
 TEST(Mirror, ReflectingOnlyBackgroundShowsBackgroundBlendedWithItsSurface) {
@@ -393,6 +380,7 @@ Scene makeShadowScene(Mesh caster, const Transform& t, glm::vec2 groundSize = {1
 
 void expectDoubleBlending(const Scene& scene, const std::string& name, float minMaxLayers,
                           int closedPercent) {
+    SCOPED_TRACE(name);
     Scene lit = scene;
     lit.shadow->alpha = 0.0f;
     const float alpha = scene.shadow->alpha;
@@ -423,7 +411,7 @@ void expectDoubleBlending(const Scene& scene, const std::string& name, float min
     // pixels on the silhouette (and, for the teapot, its open spout and lid seam).
     EXPECT_GE(layered, shadowed * closedPercent / 100);
     EXPECT_GE(maxLayers, minMaxLayers);
-    saveOnFailure(name, once, twice);
+    saveImagesIfFailed(once, twice);
 }
 
 TEST(ShadowStencil, AClosedCasterDoubleBlendsOnlyWithoutTheAcceptOnceBit) {
@@ -453,7 +441,7 @@ TEST(ReceiverStencil, WithoutItTheShadowHangsOffTheReceiversEdge) {
     };
     EXPECT_EQ(overhang(good), 0);
     EXPECT_GT(overhang(bad), 20);
-    saveOnFailure("receiver_stencil", good, bad);
+    saveImagesIfFailed(good, bad);
 }
 
 TEST(CasterClip, WithoutItCasterPartsBelowTheReceiverCastFalseShadows) {
@@ -468,7 +456,7 @@ TEST(CasterClip, WithoutItCasterPartsBelowTheReceiverCastFalseShadows) {
     };
     EXPECT_EQ(shadowed(good), 0);
     EXPECT_GT(shadowed(bad), 20);
-    saveOnFailure("caster_clip", good, bad);
+    saveImagesIfFailed(good, bad);
 }
 
 TEST(Shadow, ShowsInsideTheReflectionToo) {
@@ -587,7 +575,7 @@ TEST(Drivers, LlvmpipeAndSoftpipeAgreeWithinOneLevelOfSrgb) {
             }
     // "A handful": rasterization rules agree, so only a few edge pixels may differ.
     EXPECT_LE(off, int(a.pixelCount() / 200)) << off << " pixels differ by more than 1/255";
-    saveOnFailure("drivers", a, b);
+    saveImagesIfFailed(a, b);
 }
 
 TEST(Errors, AnUnknownGalliumDriverIsAClearErrorNotACrash) {

@@ -22,6 +22,7 @@
 #include "scenes/matrices.h"
 #include "scenes/meshes.h"
 #include "scenes/scenes.h"
+#include "tests/support/scene_builder.h"
 
 namespace stencilref::raytrace {
 namespace {
@@ -32,6 +33,9 @@ using scenes::Mesh;
 using scenes::Object;
 using scenes::Scene;
 using scenes::Transform;
+using testing::addMaterial;
+using testing::addObject;
+using testing::saveIfFailed;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
@@ -44,39 +48,11 @@ Scene makeScene(int width, int height) {
     return scene;
 }
 
-Object& addObject(Scene& scene, const std::string& name, const Mesh& mesh, const Transform& t,
-                  int material = 0) {
-    Object& o = scene.objects.emplace_back();
-    o.name = name;
-    o.mesh = scenes::transformMesh(mesh, t.matrix());
-    o.material = material;
-    return o;
-}
-
-int addMaterial(Scene& scene, glm::vec3 albedo) {
-    scenes::Material m;
-    m.name = "m" + std::to_string(scene.materials.size());
-    m.albedo = albedo;
-    scene.materials.push_back(m);
-    return int(scene.materials.size()) - 1;
-}
-
 /// finishObject on every object, then the scene checks loadScene makes.
 void finish(Scene& scene) {
     for (std::size_t i = 0; i < scene.objects.size(); ++i)
         scenes::finishObject(scene.objects[i], "test", "/objects/" + std::to_string(i));
     scenes::validateScene(scene, "test");
-}
-
-/// Writes the image to the test-output folder when the current test has failed.
-void saveIfFailed(const Image& image) {
-    if (!::testing::Test::HasFailure()) return;
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const std::filesystem::path dir(STENCILREF_TEST_OUTPUT_DIR);
-    std::filesystem::create_directories(dir);
-    const std::string stem = std::string(info->test_suite_name()) + "." + info->name();
-    writeImage(image, dir / (stem + ".exr"));
-    writeImage(image, dir / (stem + ".png"));
 }
 
 float at(const Image& image, const char* channel, int x, int y) {
@@ -120,11 +96,11 @@ TEST(RayTracer, ShadowMaskIsTheBoxsProjectionFromThePointLight) {
     const glm::vec3 light(-3.0f, 5.0f, 2.0f);  // the shadow falls to the right of the box
     scene.lights.push_back({LightType::Point, light, {0, -1, 0}, glm::vec3(1.0f)});
     scene.shadow = scenes::ShadowSettings{0, 0.5f};
-    Object& ground = addObject(scene, "ground", scenes::makeGrid({10, 10}, {4, 4}), {});
+    Object& ground = addObject(scene, "ground", scenes::makeGrid({10, 10}, {4, 4}), 0, {});
     ground.receiver = true;
     ground.castsShadow = false;
     const glm::vec3 boxCentre(0.0f, 1.5f, 0.5f);
-    addObject(scene, "box", scenes::makeBox(glm::vec3(1.0f)), {glm::vec3(1.0f), {}, boxCentre});
+    addObject(scene, "box", scenes::makeBox(glm::vec3(1.0f)), 0, {glm::vec3(1.0f), {}, boxCentre});
     finish(scene);
 
     const Image image = trace(scene, {});
@@ -176,8 +152,8 @@ TEST(RayTracer, ShadedColourEqualsTheFormulaAtChosenPixels) {
     const glm::vec3 albedo(0.5f, 0.6f, 0.7f);
     const int material = addMaterial(scene, albedo);
     // A 6 x 6 wall at z = 2 facing -z (towards the camera).
-    addObject(scene, "wall", scenes::makeQuad({6, 6}), {glm::vec3(1.0f), {0, 180, 0}, {0, 0, 2}},
-              material);
+    addObject(scene, "wall", scenes::makeQuad({6, 6}), material,
+              {glm::vec3(1.0f), {0, 180, 0}, {0, 0, 2}});
     finish(scene);
     const Image image = trace(scene, {});
     const glm::vec3 n(0.0f, 0.0f, -1.0f);
@@ -226,7 +202,7 @@ TEST(RayTracer, TexturedQuadSamplesTheTexelGlRulesName) {
         m.wrap = scenes::Wrap::Clamp;
         scene.materials.push_back(m);
         // The quad's front is +z, facing the camera; uv (0, 0) at (-1, -1), (1, 1) at (1, 1).
-        addObject(scene, "quad", scenes::makeQuad({2, 2}), {}, 1);
+        addObject(scene, "quad", scenes::makeQuad({2, 2}), 1, {});
         finish(scene);
         const Image image = trace(scene, {});
         int checked = 0;
@@ -271,12 +247,12 @@ TEST(RayTracer, PointReflectedInAMirrorLandsOnThePixelReflectAndTheCameraPredict
     scene.camera.eye = {0.0f, 1.5f, -3.0f};
     scene.camera.target = {0.0f, 1.3f, 3.0f};
     scene.lights.push_back({LightType::Point, {0, 5, -2}, {0, -1, 0}, glm::vec3(1.0f)});
-    Object& mirror = addObject(scene, "mirror", scenes::makeQuad({4, 3}),
+    Object& mirror = addObject(scene, "mirror", scenes::makeQuad({4, 3}), 0,
                                {glm::vec3(1.0f), {0, 180, 0}, {0, 1.5f, 3}});
     mirror.mirror = true;
     mirror.castsShadow = false;
     const glm::vec3 centre(0.7f, 1.0f, 1.0f);
-    addObject(scene, "ball", scenes::makeSphere(0.15f, 24), {glm::vec3(1.0f), {}, centre});
+    addObject(scene, "ball", scenes::makeSphere(0.15f, 24), 0, {glm::vec3(1.0f), {}, centre});
     finish(scene);
     const Image image = trace(scene, {});
 
@@ -308,13 +284,13 @@ Scene makeFacingMirrors(float reflectance) {
     scene.ambient = glm::vec3(1.0f);
     const int red = addMaterial(scene, {0.9f, 0.1f, 0.1f});
     const int blue = addMaterial(scene, {0.1f, 0.1f, 0.9f});
-    Object& a = addObject(scene, "A", scenes::makeQuad({8, 8}),
-                          {glm::vec3(1.0f), {0, 180, 0}, {0, 1, 2}}, red);
+    Object& a = addObject(scene, "A", scenes::makeQuad({8, 8}), red,
+                          {glm::vec3(1.0f), {0, 180, 0}, {0, 1, 2}});
     a.mirror = true;
     a.reflectance = reflectance;
     a.castsShadow = false;
     Object& b =
-        addObject(scene, "B", scenes::makeQuad({8, 8}), {glm::vec3(1.0f), {}, {0, 1, -2}}, blue);
+        addObject(scene, "B", scenes::makeQuad({8, 8}), blue, {glm::vec3(1.0f), {}, {0, 1, -2}});
     b.mirror = true;
     b.reflectance = reflectance;
     b.castsShadow = false;
@@ -368,14 +344,16 @@ TEST(RayTracer, AMirrorSeenFromBehindIsInvisibleAndReflectsNothing) {
     scene.camera.eye = {0.0f, 1.0f, 3.5f};
     scene.camera.target = {0.0f, 1.0f, 0.0f};
     scene.lights.push_back({LightType::Point, {0, 5, 1}, {0, -1, 0}, glm::vec3(1.0f)});
-    Object& a =
-        addObject(scene, "A", scenes::makeQuad({8, 8}), {glm::vec3(1.0f), {0, 180, 0}, {0, 1, 2}});
+    Object& a = addObject(scene, "A", scenes::makeQuad({8, 8}), 0,
+                          {glm::vec3(1.0f), {0, 180, 0}, {0, 1, 2}});
     a.mirror = true;
     a.castsShadow = false;
     // In front of A's front face: seen through A's back.
-    addObject(scene, "front ball", scenes::makeSphere(0.5f, 16), {glm::vec3(1.0f), {}, {0, 1, 0}});
+    addObject(scene, "front ball", scenes::makeSphere(0.5f, 16), 0,
+              {glm::vec3(1.0f), {}, {0, 1, 0}});
     // Behind the camera: only a reflection off A's back could show it.
-    addObject(scene, "back ball", scenes::makeSphere(2.0f, 16), {glm::vec3(1.0f), {}, {0, 1, 7}});
+    addObject(scene, "back ball", scenes::makeSphere(2.0f, 16), 0,
+              {glm::vec3(1.0f), {}, {0, 1, 7}});
     finish(scene);
     const Image image = trace(scene, {});
     EXPECT_EQ(at(image, aov::kObjectId, 16, 16), 2.0f);
@@ -397,11 +375,11 @@ Scene makeLayerScene(int boxes) {
     scene.camera.target = {0.0f, 0.0f, 0.0f};
     scene.lights.push_back({LightType::Directional, {}, {0, -1, 0}, glm::vec3(1.0f)});
     scene.shadow = scenes::ShadowSettings{0, 0.5f};
-    Object& ground = addObject(scene, "ground", scenes::makeGrid({10, 10}, {1, 1}), {});
+    Object& ground = addObject(scene, "ground", scenes::makeGrid({10, 10}, {1, 1}), 0, {});
     ground.receiver = true;
     ground.castsShadow = false;
     for (int i = 0; i < boxes; ++i)
-        addObject(scene, "box", scenes::makeBox({1.2f, 0.5f, 1.2f}),
+        addObject(scene, "box", scenes::makeBox({1.2f, 0.5f, 1.2f}), 0,
                   {glm::vec3(1.0f), {}, {0.0f, 1.0f + 0.8f * float(i), 0.0f}});
     finish(scene);
     return scene;
@@ -423,11 +401,8 @@ TEST(RayTracer, ShadowLayersCountTwoSurfacesPerClosedBox) {
         for (int y = 1; y < 60; ++y)
             for (int x = 1; x < 40; ++x) {
                 if (at(image, aov::kShadow, x, y) != 1.0f) continue;
-                bool interior = true;  // skip pixels next to the shadow's edge
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx)
-                        interior &= at(image, aov::kShadow, x + dx, y + dy) == 1.0f;
-                if (!interior) continue;
+                // Skip pixels next to the shadow's edge.
+                if (!testing::isInterior(image, x, y, {aov::kShadow})) continue;
                 ++inside;
                 EXPECT_EQ(at(image, aov::kShadowLayers, x, y), float(2 * boxes)) << x << "," << y;
             }
@@ -488,18 +463,18 @@ Scene makeDemoScene(int width, int height) {
     scene.lights.push_back(
         {LightType::Point, {2.5f, 6.0f, -3.0f}, {0, -1, 0}, {0.9f, 0.9f, 0.85f}});
     scene.shadow = scenes::ShadowSettings{0, 0.5f};
-    Object& ground = addObject(scene, "ground", scenes::makeGrid({10, 10}, {10, 10}), {},
-                               addMaterial(scene, {0.3f, 0.6f, 0.2f}));
+    Object& ground = addObject(scene, "ground", scenes::makeGrid({10, 10}, {10, 10}),
+                               addMaterial(scene, {0.3f, 0.6f, 0.2f}), {});
     ground.receiver = true;
     ground.castsShadow = false;
-    Object& mirror = addObject(scene, "mirror", scenes::makeQuad({4, 3}),
+    Object& mirror = addObject(scene, "mirror", scenes::makeQuad({4, 3}), 0,
                                {glm::vec3(1.0f), {0, 180, 0}, {0, 1.5f, 3}});
     mirror.mirror = true;
     mirror.reflectance = 0.9f;
     mirror.castsShadow = false;
     addObject(scene, "crate", scenes::makeBox(glm::vec3(1.0f)),
-              {glm::vec3(1.0f), {0, 30, 0}, {0, 0.5f, 0.5f}},
-              addMaterial(scene, {0.7f, 0.4f, 0.2f}));
+              addMaterial(scene, {0.7f, 0.4f, 0.2f}),
+              {glm::vec3(1.0f), {0, 30, 0}, {0, 0.5f, 0.5f}});
     finish(scene);
     return scene;
 }
@@ -536,15 +511,9 @@ TEST(RayTracer, VirtualImageEqualsTheOneLevelReflectionInsideTheMirror) {
     for (int y = 1; y < 47; ++y)
         for (int x = 1; x < 63; ++x) {
             if (at(image, aov::kMirror, x, y) == 1.0f) {
-                bool interior = true;  // away from the mirror's and the objects' edges
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx)
-                        interior &= at(image, aov::kMirror, x + dx, y + dy) == 1.0f &&
-                                    at(image, aov::kObjectId, x + dx, y + dy) ==
-                                        at(image, aov::kObjectId, x, y) &&
-                                    at(image, aov::kShadow, x + dx, y + dy) ==
-                                        at(image, aov::kShadow, x, y);
-                if (!interior) continue;
+                // Away from the mirror's, the objects' and the shadows' edges.
+                if (!testing::isInterior(image, x, y, {aov::kMirror, aov::kObjectId, aov::kShadow}))
+                    continue;
                 ++inside;
                 EXPECT_NEAR(at(image, r.c_str(), x, y), image.at(0, x, y), 1e-4f) << x << "," << y;
             } else if (std::abs(at(image, r.c_str(), x, y) - image.at(0, x, y)) > 1e-3f) {
