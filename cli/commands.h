@@ -6,6 +6,7 @@
 /// for trouble (main prints it and exits 2).
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@ struct Command {
 struct InfoOptions {
     std::string scene;  ///< the scene file
     std::string json;   ///< where to write the description as JSON ("-" = stdout), or empty
+    std::uint64_t memoryLimit = 0;  ///< --memory-limit, in bytes
 };
 
 /// Registers `info` on `app`, its options bound to `options`; returns the subcommand.
@@ -56,10 +58,11 @@ struct RasterOptions {
     std::string variant = "stencil";  ///< "stencil" or "naive"
     /// Per row of raster::protectionTable(), in its order: whether its --no-... toggle was given.
     std::array<bool, 7> off{};
-    int spp = 1;             ///< samples per pixel
-    int threads = 0;         ///< llvmpipe threads, 0 = one per core
-    std::string json;        ///< where to write the result as JSON ("-" = stdout), or empty
-    std::string dumpPasses;  ///< a folder for the PNGs of every pass, or empty
+    int spp = 1;                    ///< samples per pixel
+    int threads = 0;                ///< llvmpipe threads, 0 = one per core
+    std::string json;               ///< where to write the result as JSON ("-" = stdout), or empty
+    std::string dumpPasses;         ///< a folder for the PNGs of every pass, or empty
+    std::uint64_t memoryLimit = 0;  ///< --memory-limit, in bytes
 };
 
 /// Registers `raster` on `app`, its options bound to `options`; returns the subcommand.
@@ -84,6 +87,7 @@ struct ValidateOptions {
     bool updateGoldens = false;
     std::string json;  ///< also report.json's text here ("-" = stdout), or empty
     bool quiet = false;
+    std::uint64_t memoryLimit = 0;  ///< --memory-limit, in bytes
 };
 
 /// Registers `validate` on `app`, its options bound to `options`; returns the subcommand.
@@ -103,8 +107,35 @@ CLI::App* addMergeCommand(CLI::App& app, MergeOptions& options);
 /// Joins the shards' reports and images into `out`; returns the merged report's exit code.
 int runMerge(const MergeOptions& options);
 
-/// `compare REF TEST`: the comparison and its diagnosis (cli/compare.cpp).
-Command addCompareCommand(CLI::App& app);
+/// `stencilref compare REF TEST [...]`: the comparison and its diagnosis (docs/compare.md).
+struct CompareOptions {
+    std::string reference;  ///< the reference image, EXR (with AOVs) or PNG
+    std::string test;       ///< the image under test
+    std::string json;       ///< where to write the result as JSON ("-" = stdout), or empty
+    std::string diffMap;    ///< the diff map PNG, or empty
+    double diffScale = 10.0;
+    std::string classMap;  ///< the class map PNG, or empty
+    double fail = 3.0;     ///< 1/255 units
+    double warn = 1.0;     ///< 1/255 units
+    /// `--fail-percent` as given, empty when not (its default depends on the diagnosis; CLI11
+    /// has no optional values).
+    std::string failPercentText;
+    int edgeRadius = 1;
+    double edgeBudget = 0.5;
+    std::string channels;  ///< AOV channels to compare, "name[:tolerance],..."
+    std::string space = "srgb";
+    bool perceptual = false;
+    bool warnAsError = false;
+    bool force = false;
+    bool quiet = false;
+    int threads = 0;
+};
+
+/// Registers `compare` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addCompareCommand(CLI::App& app, CompareOptions& options);
+/// Compares, writes the maps and the JSON, prints the report and the verdict line; returns
+/// the verdict's exit code.
+int runCompare(const CompareOptions& options);
 
 /// `bench trace`, registered on the `bench` subcommand; returns it and how to run it.
 Command addBenchTraceCommand(CLI::App& bench);
@@ -122,6 +153,10 @@ CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& 
 /// Adds `--threads` to `sub` with the one range every subcommand takes (0..scenes::kMaxThreads,
 /// 0 = every core), `what` saying what the threads are.
 CLI::Option* addThreadsOption(CLI::App& sub, int& threads, const std::string& what);
+
+/// Adds `--memory-limit SIZE` to `sub` (bytes, or a number with K, M, G or T: binary units),
+/// writing the bytes into `limit`; its default is scenes::defaultMemoryLimit().
+CLI::Option* addMemoryLimitOption(CLI::App& sub, std::uint64_t& limit);
 
 /// Whether stderr is a terminal (progress is shown only then).
 bool stderrIsTerminal();

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/outputs.h"
 #include "compare/compare.h"
 #include "core/error.h"
 #include "core/image.h"
@@ -100,31 +101,8 @@ namespace {
 /// The version of the JSON schema; raised whenever a key changes meaning or goes away.
 constexpr int kJsonVersion = 1;
 
-/// Everything `stencilref compare` is told on its command line.
-struct CompareOptions {
-    std::string reference;
-    std::string test;
-    std::string json;
-    std::string diffMap;
-    double diffScale = 10.0;
-    std::string classMap;
-    double fail = 3.0;
-    double warn = 1.0;
-    std::optional<double> failPercent;
-    int edgeRadius = 1;
-    double edgeBudget = 0.5;
-    std::string channels;
-    std::string space = "srgb";
-    bool perceptual = false;
-    bool warnAsError = false;
-    bool force = false;
-    bool quiet = false;
-    int threads = 0;
-};
-
-/// Registers the flags of `compare` on `sub`, writing into `o`. `failPercent` is set after
-/// parsing (CLI11 2.1 has no optional values), from `failPercentText`.
-void registerCompareOptions(CLI::App& sub, CompareOptions& o, std::string& failPercentText) {
+/// Registers the flags of `compare` on `sub`, writing into `o`.
+void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
     sub.add_option("reference", o.reference,
                    "Reference image: EXR (with the AOVs of docs/aov.md for the diagnosis) or PNG")
         ->required();
@@ -158,10 +136,10 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o, std::string& failP
         ->type_name("T")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
-    sub.add_option("--fail-percent", failPercentText,
+    sub.add_option("--fail-percent", o.failPercentText,
                    "Share of the image (%) allowed to fail: without the diagnosis all failing "
-                   "pixels (default 0, as idiff); with it reflection_mismatch, missing_shadow "
-                   "and other together (default 0.1)")
+                   "pixels (default: 0, as idiff); with it reflection_mismatch, missing_shadow "
+                   "and other together (default: 0.1)")
         ->type_name("P")
         ->check(CLI::Range(0.0, 100.0));
     sub.add_option("--edge-radius", o.edgeRadius,
@@ -376,12 +354,14 @@ nlohmann::json resultJson(const CompareOptions& o, const compare::CompareConfig&
     };
 }
 
+}  // namespace
+
 int runCompare(const CompareOptions& o) {
     compare::CompareConfig config;
     config.space = o.space == "linear" ? compare::Space::Linear : compare::Space::Srgb;
     config.failThreshold = o.fail;
     config.warnThreshold = o.warn;
-    config.failPercent = o.failPercent;
+    if (!o.failPercentText.empty()) config.failPercent = std::stod(o.failPercentText);
     config.edgeRadius = o.edgeRadius;
     config.edgeBudget = o.edgeBudget;
     parseChannels(o.channels, config);
@@ -393,6 +373,13 @@ int runCompare(const CompareOptions& o) {
     config.testName = o.test;
     config.threads = o.threads;
 
+    RunOutputs outputs;
+    outputs.protect(o.reference);
+    outputs.protect(o.test);
+    outputs.addText(o.json);
+    outputs.addImage(o.diffMap);
+    outputs.addImage(o.classMap);
+
     // One after the other: OpenEXR already decodes each file on every core, and reading both at
     // once would hold two files' decoding buffers at the same time.
     const Image reference = readImage(o.reference, scenes::kMaxImageSide, "image");
@@ -400,8 +387,12 @@ int runCompare(const CompareOptions& o) {
 
     compare::CompareResult result = compare::compare(reference, test, config);
     if (!o.diffMap.empty())
-        writeImage(compare::makeDiffMap(reference, test, config, o.diffScale), o.diffMap);
-    if (!o.classMap.empty()) writeImage(compare::makeClassMap(reference, result), o.classMap);
+        outputs.stageImage(compare::makeDiffMap(reference, test, config, o.diffScale), o.diffMap);
+    if (!o.classMap.empty())
+        outputs.stageImage(compare::makeClassMap(reference, result), o.classMap);
+    if (!o.json.empty())
+        outputs.stageText(o.json, resultJson(o, config, result, reference, test).dump(2) + "\n");
+    outputs.commit();
 
     if (o.json != "-") {
         if (!o.quiet)
@@ -409,26 +400,17 @@ int runCompare(const CompareOptions& o) {
         fmt::print("{}\n", verdictLine(result));
         std::fflush(stdout);
     }
-    if (!o.json.empty())
-        writeTextOutput(o.json, resultJson(o, config, result, reference, test).dump(2) + "\n");
     return result.exitCode();
 }
 
-}  // namespace
-
-Command addCompareCommand(CLI::App& app) {
-    auto options = std::make_shared<CompareOptions>();
-    auto failPercent = std::make_shared<std::string>();
+CLI::App* addCompareCommand(CLI::App& app, CompareOptions& options) {
     CLI::App* sub = app.add_subcommand(
         "compare",
         "Compare TEST against REF: idiff's metrics without its false passes, and, when REF\n"
         "carries the reference AOVs (trace --layers --virtual), the class of every failing\n"
         "pixel (docs/compare.md). Exit 0 pass or warn, 1 the comparison failed, 2 trouble.");
-    registerCompareOptions(*sub, *options, *failPercent);
-    return {sub, [options, failPercent] {
-                if (!failPercent->empty()) options->failPercent = std::stod(*failPercent);
-                return runCompare(*options);
-            }};
+    registerCompareOptions(*sub, options);
+    return sub;
 }
 
 }  // namespace stencilref::cli

@@ -11,6 +11,7 @@
 
 #include "cli/commands.h"
 #include "cli/json.h"
+#include "cli/outputs.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::cli {
@@ -227,14 +228,20 @@ CLI::App* addInfoCommand(CLI::App& app, InfoOptions& options) {
                     "Also write the description as JSON to FILE ('-' = stdout, then no text; "
                     "default: none)")
         ->type_name("FILE");
+    addMemoryLimitOption(*sub, options.memoryLimit);
     return sub;
 }
 
 int runInfo(const InfoOptions& options) {
-    const scenes::Scene scene = scenes::loadScene(options.scene);
+    RunOutputs outputs;
+    outputs.protect(options.scene);
+    outputs.addText(options.json);
+    const scenes::Scene scene = scenes::loadScene(options.scene, {options.memoryLimit});
+    outputs.protect(scene.files);
     const SceneDescription description = describeScene(scene);
+    outputs.stageText(options.json, nlohmann::json(description).dump(2) + "\n");
+    outputs.commit();
     if (options.json != "-") fmt::print("{}", formatSummary(scene, description));
-    if (!options.json.empty()) writeJsonOutput(options.json, description);
     return 0;
 }
 

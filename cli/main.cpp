@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
     cli::InfoOptions info;
     cli::TraceOptions trace;
     cli::RasterOptions raster;
+    cli::CompareOptions compare;
     cli::ValidateOptions validate;
     cli::MergeOptions merge;
     std::vector<cli::Command> commands;
@@ -36,7 +37,8 @@ int main(int argc, char** argv) {
         {cli::addRasterCommand(app, raster), [&raster] { return cli::runRaster(raster); }});
     commands.push_back(
         {cli::addTraceCommand(app, trace), [&trace] { return cli::runTrace(trace); }});
-    commands.push_back(cli::addCompareCommand(app));
+    commands.push_back(
+        {cli::addCompareCommand(app, compare), [&compare] { return cli::runCompare(compare); }});
     commands.push_back({cli::addValidateCommand(app, validate),
                         [&validate] { return cli::runValidate(validate); }});
     commands.push_back(

@@ -12,6 +12,7 @@
 
 #include "cli/commands.h"
 #include "cli/json.h"
+#include "cli/outputs.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "raster/raster.h"
@@ -75,6 +76,7 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
         ->capture_default_str();
     addThreadsOption(*sub, options.threads,
                      "llvmpipe threads (sets LP_NUM_THREADS before the context)");
+    addMemoryLimitOption(*sub, options.memoryLimit);
     sub->add_option("--json", options.json,
                     "Also write the result as JSON to FILE ('-' = stdout, then no summary line; "
                     "default: none)")
@@ -97,20 +99,21 @@ int runRaster(const RasterOptions& options) {
     config.threads = options.threads;
     config.dumpPassesDir = options.dumpPasses;
 
-    const scenes::Scene scene = scenes::loadScene(options.scene);
+    // Every output is checked before the work, and written only when all of it is ready.
+    RunOutputs outputs;
+    outputs.protect(options.scene);
+    outputs.addImage(options.output);
+    outputs.addImage(options.png);
+    outputs.addText(options.json);
+    const scenes::Scene scene = scenes::loadScene(options.scene, {options.memoryLimit});
+    outputs.protect(scene.files);
     const auto start = std::chrono::steady_clock::now();
-    raster::Rasterizer rasterizer(scene, config.threads);
+    raster::Rasterizer rasterizer(scene, config.threads, options.memoryLimit);
     const Image image = rasterizer.render(config);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    writeImage(image, options.output);
-    if (!options.png.empty()) writeImage(image, options.png);
-
-    if (options.json != "-")
-        fmt::print("raster: {} -> {} ({}x{}, {}, spp {}, {:.0f} ms, {})\n", options.scene,
-                   options.output, image.width(), image.height(),
-                   raster::variantName(config.protections), config.spp, ms,
-                   rasterizer.glInfo().renderer);
+    outputs.stageImage(image, options.output);
+    outputs.stageImage(image, options.png);
     if (!options.json.empty()) {
         RasterResult r;
         r.scene = options.scene;
@@ -125,8 +128,15 @@ int runRaster(const RasterOptions& options) {
         r.glRenderer = rasterizer.glInfo().renderer;
         r.glVersion = rasterizer.glInfo().version;
         r.metadata = image.metadata();
-        writeJsonOutput(options.json, r);
+        outputs.stageText(options.json, nlohmann::json(r).dump(2) + "\n");
     }
+    outputs.commit();
+
+    if (options.json != "-")
+        fmt::print("raster: {} -> {} ({}x{}, {}, spp {}, {:.0f} ms, {})\n", options.scene,
+                   options.output, image.width(), image.height(),
+                   raster::variantName(config.protections), config.spp, ms,
+                   rasterizer.glInfo().renderer);
     return 0;
 }
 

@@ -10,6 +10,7 @@
 
 #include "cli/commands.h"
 #include "cli/json.h"
+#include "cli/outputs.h"
 #include "cli/progress.h"
 #include "core/image.h"
 #include "raytrace/raytrace.h"
@@ -127,6 +128,7 @@ CLI::App* addTraceCommand(CLI::App& app, TraceOptions& options) {
         ->capture_default_str()
         ->check(CLI::Range(0, scenes::kMaxMirrorDepth));
     addThreadsOption(*sub, options.config.threads, "Worker threads");
+    addMemoryLimitOption(*sub, options.config.memoryLimit);
     sub->add_flag("--layers", options.config.layers,
                   "Add the shadowLayers channel: distinct caster surfaces towards the shadow light "
                   "(without it the channel is absent; default: off)");
@@ -141,15 +143,26 @@ CLI::App* addTraceCommand(CLI::App& app, TraceOptions& options) {
 }
 
 int runTrace(const TraceOptions& options) {
-    const scenes::Scene scene = scenes::loadScene(options.scene);
+    // Every output is checked before the work, and written only when all of it is ready.
+    RunOutputs outputs;
+    outputs.protect(options.scene);
+    outputs.addImage(options.output);
+    outputs.addImage(options.png);
+    outputs.addText(options.json);
+    const scenes::Scene scene = scenes::loadScene(options.scene, {options.config.memoryLimit});
+    outputs.protect(scene.files);
     raytrace::TraceConfig config = options.config;
     ProgressBar bar("trace");
     config.progress = [&bar](float fraction) { bar.update(fraction); };
     raytrace::TraceStats stats;
     const Image image = raytrace::trace(scene, config, &stats);
     bar.finish();
-    writeImage(image, options.output);
-    if (!options.png.empty()) writeImage(image, options.png);
+    outputs.stageImage(image, options.output);
+    outputs.stageImage(image, options.png);
+    if (!options.json.empty())
+        outputs.stageText(options.json,
+                          nlohmann::json(summarizeTrace(options, config, stats)).dump(2) + "\n");
+    outputs.commit();
 
     const double mrays = double(stats.rays.total()) * 1e-6;
     if (options.json != "-")
@@ -161,8 +174,6 @@ int runTrace(const TraceOptions& options) {
             double(stats.rays.shadow) * 1e-6, double(stats.rays.reflection) * 1e-6,
             double(stats.rays.virtualRays) * 1e-6, stats.renderSeconds, stats.mraysPerSecond(),
             stats.threads, stats.buildSeconds, options.output);
-    if (!options.json.empty())
-        writeJsonOutput(options.json, summarizeTrace(options, config, stats));
     return 0;
 }
 

@@ -112,9 +112,11 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
     sub->add_flag("--update-goldens", o.updateGoldens,
                   "Rewrite the goldens from the fresh references (default: off)")
         ->excludes(check);
-    sub->add_option("--json", o.json, "Also write report.json's text to FILE ('-' = stdout)")
+    sub->add_option("--json", o.json,
+                    "Also write report.json's text to FILE ('-' = stdout; default: none)")
         ->type_name("FILE");
-    sub->add_flag("-q,--quiet", o.quiet, "No progress and no summary lines");
+    sub->add_flag("-q,--quiet", o.quiet, "No progress and no summary lines (default: off)");
+    addMemoryLimitOption(*sub, o.memoryLimit);
     return sub;
 }
 
@@ -132,6 +134,7 @@ int runValidate(const ValidateOptions& o) {
     options.goldenDir = o.goldens;
     options.checkGoldens = o.checkGoldens;
     options.updateGoldens = o.updateGoldens;
+    options.memoryLimit = o.memoryLimit;
     const bool quiet = o.quiet || o.json == "-";
     if (!quiet && stderrIsTerminal())
         options.progress = [](int done, int total, const std::string& scene) {
@@ -157,7 +160,7 @@ CLI::App* addMergeCommand(CLI::App& app, MergeOptions& o) {
     sub->add_option("--out", o.out, "The merged report's folder (created when missing)")
         ->required()
         ->type_name("DIR");
-    sub->add_flag("-q,--quiet", o.quiet, "No summary lines");
+    sub->add_flag("-q,--quiet", o.quiet, "No summary lines (default: off)");
     return sub;
 }
 

@@ -224,7 +224,14 @@ struct OutputSet::Impl {
 OutputSet::OutputSet() : m_impl(std::make_unique<Impl>()) {}
 OutputSet::~OutputSet() = default;
 
-void OutputSet::protectInput(const fs::path& input) { m_impl->inputs.push_back(input); }
+void OutputSet::protectInput(const fs::path& input) {
+    for (const Impl::Entry& e : m_impl->entries)
+        if (sameFile(e.out.target, input))
+            throw Error(
+                e.out.requested.string(),
+                fmt::format("is also an input ({}): it would be overwritten", input.string()));
+    m_impl->inputs.push_back(input);
+}
 
 void OutputSet::add(const fs::path& output) {
     OutputTarget out = resolveOutput(output);

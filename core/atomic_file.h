@@ -48,7 +48,8 @@ public:
     OutputSet(const OutputSet&) = delete;
     OutputSet& operator=(const OutputSet&) = delete;
 
-    /// Registers an input the outputs must not overwrite (compared by device and inode).
+    /// Registers an input the outputs must not overwrite (compared by device and inode); throws
+    /// stencilref::Error when an output added already is that file.
     void protectInput(const std::filesystem::path& input);
     /// Checks and registers an output (resolveOutput); throws stencilref::Error when it cannot
     /// be written, is an input, or was added already.

@@ -228,14 +228,16 @@ void writePng(const Image& image, OIIO::ImageOutput& out, const std::string& nam
 
 }  // namespace
 
-void writeImage(const Image& image, const std::filesystem::path& path) {
+void checkImageOutput(const std::filesystem::path& path) { (void)formatFor(path); }
+
+void stageImage(OutputSet& outputs, const Image& image, const std::filesystem::path& path) {
     const std::string file = path.string();
     const Format format = formatFor(path);
     if (image.width() <= 0 || image.height() <= 0)
         throw Error(
             file, fmt::format("cannot write an empty {}×{} image", image.width(), image.height()));
 
-    writeAtomically(path, [&](const std::filesystem::path& temporary) {
+    outputs.stage(path, [&](const std::filesystem::path& temporary) {
         // Closed (end of scope) before the rename: the file is complete only after close().
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(temporary.string());
         if (!out)
@@ -247,6 +249,14 @@ void writeImage(const Image& image, const std::filesystem::path& path) {
             writePng(image, *out, temporary.string(), file);
         if (!out->close()) throw Error(file, "cannot finish writing: " + oiioError(out.get()));
     });
+}
+
+void writeImage(const Image& image, const std::filesystem::path& path) {
+    checkImageOutput(path);
+    OutputSet outputs;
+    outputs.add(path);
+    stageImage(outputs, image, path);
+    outputs.commit();
 }
 
 ImageHeader readImageHeader(const std::filesystem::path& path, const char* what) {

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
+
 namespace stencilref {
 
 /// A planar float image. Channel 0..3 are always R, G, B, A; more channels follow by name.
@@ -90,6 +92,14 @@ private:
 /// written under a temporary name beside `path` and renamed into place, so a failure never
 /// leaves a half-written file. Throws stencilref::Error.
 void writeImage(const Image& image, const std::filesystem::path& path);
+
+/// Checks that `path` names an image format writeImage writes (`.exr` or `.png`, any case);
+/// throws stencilref::Error naming it otherwise. For checking outputs before any work.
+void checkImageOutput(const std::filesystem::path& path);
+
+/// Writes `image` as writeImage does, into the temporary file of `path` in `outputs` (added
+/// there already): it reaches `path` when the set commits, with the run's other outputs.
+void stageImage(OutputSet& outputs, const Image& image, const std::filesystem::path& path);
 
 /// The size of an image file, read from its header without decoding its pixels.
 struct ImageHeader {

@@ -41,7 +41,8 @@ private:
 }  // namespace
 
 BenchRasterizer::BenchRasterizer(const scenes::Scene& scene, int threads)
-    : m_renderer(std::make_unique<detail::FrameRenderer>(scene, threads)) {}
+    : m_renderer(
+          std::make_unique<detail::FrameRenderer>(scene, threads, scenes::defaultMemoryLimit())) {}
 
 BenchRasterizer::~BenchRasterizer() = default;
 

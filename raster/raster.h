@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/image.h"
+#include "scenes/limits.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::raster {
@@ -118,9 +119,11 @@ class FrameRenderer;
 /// reports an error.
 class Rasterizer {
 public:
-    /// Validates the scene, creates the OSMesa context (setting LP_NUM_THREADS first when
-    /// threads > 0) and uploads the meshes and textures.
-    explicit Rasterizer(const scenes::Scene& scene, int threads = 0);
+    /// Validates the scene, checks that the frame's buffers fit `memoryLimit`, creates the
+    /// OSMesa context (setting LP_NUM_THREADS first when threads > 0) and uploads the meshes
+    /// and textures.
+    explicit Rasterizer(const scenes::Scene& scene, int threads = 0,
+                        std::uint64_t memoryLimit = scenes::defaultMemoryLimit());
     ~Rasterizer();
     Rasterizer(const Rasterizer&) = delete;
     Rasterizer& operator=(const Rasterizer&) = delete;

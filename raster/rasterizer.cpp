@@ -21,12 +21,20 @@ namespace stencilref::raster {
 namespace detail {
 namespace {
 
+/// What a frame takes per pixel: the GL colour target (RGBA32F), the AOV targets (R32F), the
+/// depth-stencil buffer, the float accumulation of the samples, and the image read back (R, G,
+/// B, A and every AOV) held twice at the end (the image and the file writer's copy).
+constexpr std::uint64_t kFrameBytesPerPixel =
+    16 + 4 * aov::kSharedAovCount + 4 + 16 + 2 * 4 * (4 + aov::kAovCount);
+
 /// Validates the scene once (everything after trusts it), checks that it fits the stencil
 /// table and the shader, and gives each mirror and receiver its stencil id.
-StencilIds checkScene(const scenes::Scene& scene, int threads) {
+StencilIds checkScene(const scenes::Scene& scene, int threads, std::uint64_t memoryLimit) {
     const std::string name = scene.path.empty() ? std::string("scene") : scene.path.string();
     scenes::validateScene(scene, name);
     scenes::checkRenderLimits({.spp = 1, .maxDepth = 1, .threads = threads});
+    scenes::checkFrameMemory(scene.camera.width, scene.camera.height, kFrameBytesPerPixel,
+                             memoryLimit, "the rasterizer's framebuffers and the image");
     StencilIds ids;
     int mirrors = 0, receivers = 0;
     ids.mirror.assign(scene.objects.size(), 0);
@@ -62,9 +70,9 @@ glm::mat4 jitteredProjection(const scenes::Camera& camera, glm::vec2 offset) {
 
 }  // namespace
 
-FrameRenderer::FrameRenderer(const scenes::Scene& scene, int threads)
+FrameRenderer::FrameRenderer(const scenes::Scene& scene, int threads, std::uint64_t memoryLimit)
     : m_scene(scene),
-      m_ids(checkScene(scene, threads)),
+      m_ids(checkScene(scene, threads, memoryLimit)),
       m_context(threads),
       m_gpu(scene),
       m_framebuffer(scene.camera.width, scene.camera.height, aov::kSharedAovCount),
@@ -149,8 +157,8 @@ void FrameRenderer::writeMetadata(Image& image, const RasterConfig& config,
 
 }  // namespace detail
 
-Rasterizer::Rasterizer(const scenes::Scene& scene, int threads)
-    : m_renderer(std::make_unique<detail::FrameRenderer>(scene, threads)) {}
+Rasterizer::Rasterizer(const scenes::Scene& scene, int threads, std::uint64_t memoryLimit)
+    : m_renderer(std::make_unique<detail::FrameRenderer>(scene, threads, memoryLimit)) {}
 
 Rasterizer::~Rasterizer() = default;
 

@@ -31,6 +31,7 @@
 #include <string>
 
 #include "core/image.h"
+#include "scenes/limits.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::raytrace {
@@ -48,6 +49,8 @@ struct TraceConfig {
     int threads = 0;      ///< worker threads; 0 = all cores
     bool layers = false;  ///< compute the `shadowLayers` channel (a full hit list per shadow ray)
     bool virtualImages = false;  ///< add `virtual<id>.R/G/B` for every mirror
+    /// Refuse to render a frame whose planes would take more than this (scenes/limits.h).
+    std::uint64_t memoryLimit = scenes::defaultMemoryLimit();
     /// Called with the finished fraction in [0, 1], never concurrently, non-decreasing, from
     /// whichever thread finished a tile; may be empty.
     std::function<void(float)> progress;

@@ -10,6 +10,7 @@
 #include "raytrace/detail/shade.h"
 #include "raytrace/detail/tile_loop.h"
 #include "raytrace/raytrace.h"
+#include "scenes/limits.h"
 
 namespace stencilref::raytrace {
 namespace detail {
@@ -277,12 +278,24 @@ private:
     const OutputPlanes& m_out;
 };
 
+/// Refuses a frame whose planes would exceed config.memoryLimit: R, G, B, A, the shared AOVs,
+/// shadowLayers and three per mirror for the virtual images, each held twice at the end (the
+/// image, and the file writer's interleaved copy).
+void checkFrameMemory(const scenes::Scene& scene, const TraceConfig& config) {
+    std::uint64_t planes = 4 + aov::kSharedAovCount + (config.layers ? 1 : 0);
+    if (config.virtualImages)
+        for (const scenes::Object& o : scene.objects) planes += o.mirror ? 3 : 0;
+    scenes::checkFrameMemory(scene.camera.width, scene.camera.height, planes * 4 * 2,
+                             config.memoryLimit, "the ray-traced image and its AOV planes");
+}
+
 /// Renders the image with its channels and metadata; `phases` non-null: times each kind of ray.
 Image renderImage(const TracerState& state, const TraceConfig& config, TraceStats& stats,
                   PhaseSeconds* phases) {
     validateConfig(config);
     const scenes::Scene& scene = *state.scene;
     const scenes::Camera& camera = scene.camera;
+    checkFrameMemory(scene, config);
 
     // Every plane starts out holding what the tile loop leaves where a pixel sees only the
     // background, and the loop skips writing lines that hold just that: the colour planes the

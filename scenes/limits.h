@@ -61,14 +61,20 @@ private:
     std::uint64_t m_reserved = 0;
 };
 
-/// "1.5 GiB", "12 MiB", "640 bytes": a size for messages.
+/// "1.5 GiB", "12.0 MiB", "2.5 KiB", "640 bytes": a size for messages.
 std::string formatBytes(std::uint64_t bytes);
+
+/// Throws stencilref::Error when a frame of width × height pixels, whose planes and buffers
+/// take `bytesPerPixel`, would exceed `memoryLimit`; the message gives `what`, the estimate
+/// and the limit. Renderers call it before they allocate a frame.
+void checkFrameMemory(int width, int height, std::uint64_t bytesPerPixel, std::uint64_t memoryLimit,
+                      const std::string& what);
 
 /// The settings both renderers take, checked alike.
 struct RenderLimits {
     int spp = 1;       ///< samples per pixel, 1..kMaxSpp
     int maxDepth = 1;  ///< mirror reflections, 0..kMaxMirrorDepth
-    int threads = 0;   ///< worker threads, >= 0 (0 = one per core)
+    int threads = 0;   ///< worker threads, 0..kMaxThreads (0 = one per core)
 };
 
 /// Throws stencilref::Error naming the setting ("samples per pixel", "mirror depth", "threads")

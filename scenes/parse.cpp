@@ -166,9 +166,14 @@ public:
 
     const std::string& file() const { return m_file; }
 
+    /// Records a file the scene reads besides itself (a texture, an OBJ mesh).
+    void uses(const std::filesystem::path& path) const { m_files.push_back(path); }
+    const std::vector<std::filesystem::path>& files() const { return m_files; }
+
 private:
     std::string m_file;
     mutable MemoryBudget m_budget;  ///< what the scene read so far takes
+    mutable std::vector<std::filesystem::path> m_files;
 };
 
 /// pointer + "/" + key, with key escaped as RFC 6901 requires ("~" → "~0", "/" → "~1").
@@ -239,6 +244,7 @@ public:
                                        const std::string& pointer) {
         const std::string key = path.lexically_normal().string();
         if (auto it = m_textures.find(key); it != m_textures.end()) return it->second;
+        r.uses(path);
         // Decoding takes the file's R, G, B, A planes and then the texels: 28 bytes a pixel.
         // (A file that cannot be read is loadTexture's to report.)
         std::error_code ec;
@@ -383,6 +389,7 @@ std::function<Mesh()> readMesh(const Reader& r, const json& j, const std::string
     r.object(j, p, {"type", "path"}, "an obj mesh");
     if (!j.contains("path")) r.fail(p, "an obj mesh needs a \"path\" (relative to the scene file)");
     const std::filesystem::path obj = base / r.string(j["path"], at(p, "path"));
+    r.uses(obj);
     // The text, tinyobjloader's arrays and the mesh: well within 16 bytes per byte of the file
     // (a vertex line of ~30 bytes becomes 12 + 32 + 32 bytes).
     std::error_code ec;
@@ -585,9 +592,9 @@ std::vector<ExpectationSet> readExpectations(const Reader& r, const json& doc,
                                    key));
         const json& list = doc["expectations"];
         if (!list.is_array() || list.empty())
-            r.fail("/expectations",
-                   fmt::format("expected a non-empty array of expectation sets, got {}",
-                               shown(list)));
+            r.fail(
+                "/expectations",
+                fmt::format("expected a non-empty array of expectation sets, got {}", shown(list)));
         for (std::size_t i = 0; i < list.size(); ++i) {
             const std::string p = at("/expectations", i);
             const json& j = list[i];
@@ -599,8 +606,8 @@ std::vector<ExpectationSet> readExpectations(const Reader& r, const json& doc,
                 set.reference = readReference(r, j["reference"], at(p, "reference"));
             set.thresholds = defaults;
             if (j.contains("thresholds"))
-                set.thresholds =
-                    mergeThresholds(defaults, readThresholds(r, j["thresholds"], at(p, "thresholds")));
+                set.thresholds = mergeThresholds(
+                    defaults, readThresholds(r, j["thresholds"], at(p, "thresholds")));
             set.expect = readExpect(r, j["expect"], at(p, "expect"), keyOrder);
             sets.push_back(std::move(set));
         }
@@ -742,11 +749,10 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
             why = why.substr(bracket + 2);
         throw Error(file, "malformed JSON: " + why);
     }
-    r.object(
-        doc, "",
-        {"format", "camera", "background", "ambient", "lights", "shadow", "materials", "objects",
-         "expect", "thresholds", "reference", "expectations"},
-        "the scene");
+    r.object(doc, "",
+             {"format", "camera", "background", "ambient", "lights", "shadow", "materials",
+              "objects", "expect", "thresholds", "reference", "expectations"},
+             "the scene");
     if (doc.contains("format")) {
         const json& f = doc["format"];
         if (!f.is_number_integer() || f.get<long long>() != kFormatVersion)
@@ -815,6 +821,8 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     for (PendingObject& object : pending)
         scene.objects.push_back(buildObject(r, std::move(object)));
     validateScene(scene, file);
+    scene.files.push_back(path);
+    scene.files.insert(scene.files.end(), r.files().begin(), r.files().end());
     return scene;
 }
 

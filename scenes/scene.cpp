@@ -248,6 +248,8 @@ std::string formatBytes(std::uint64_t bytes) {
         return fmt::format("{:.1f} GiB", double(bytes) / double(std::uint64_t(1) << 30));
     if (bytes >= (std::uint64_t(1) << 20))
         return fmt::format("{:.1f} MiB", double(bytes) / double(std::uint64_t(1) << 20));
+    if (bytes >= (std::uint64_t(1) << 10))
+        return fmt::format("{:.1f} KiB", double(bytes) / double(std::uint64_t(1) << 10));
     return fmt::format("{} bytes", bytes);
 }
 
@@ -269,8 +271,19 @@ void checkRenderLimits(const RenderLimits& limits) {
     if (limits.maxDepth < 0 || limits.maxDepth > kMaxMirrorDepth)
         throw Error("", fmt::format("the mirror depth must be in 0..{}, got {}", kMaxMirrorDepth,
                                     limits.maxDepth));
-    if (limits.threads < 0)
-        throw Error("", fmt::format("the thread count must be >= 0, got {}", limits.threads));
+    if (limits.threads < 0 || limits.threads > kMaxThreads)
+        throw Error("", fmt::format("the thread count must be in 0..{}, got {}", kMaxThreads,
+                                    limits.threads));
+}
+
+void checkFrameMemory(int width, int height, std::uint64_t bytesPerPixel, std::uint64_t memoryLimit,
+                      const std::string& what) {
+    const std::uint64_t bytes =
+        std::uint64_t(std::max(width, 0)) * std::uint64_t(std::max(height, 0)) * bytesPerPixel;
+    if (bytes > memoryLimit)
+        throw Error(
+            "", fmt::format("{} of {}×{} pixels need about {}, over the memory limit of {}", what,
+                            width, height, formatBytes(bytes), formatBytes(memoryLimit)));
 }
 
 }  // namespace stencilref::scenes

@@ -183,6 +183,9 @@ struct ExpectationSet {
 struct Scene {
     std::filesystem::path path;  ///< the scene file (empty for scenes built in code)
     std::string contentHash;     ///< FNV-1a 64 of the scene file's bytes, 16 hex digits
+    /// The files the scene was read from: the scene file, then its textures and OBJ meshes
+    /// (empty for scenes built in code). Outputs must not overwrite any of them.
+    std::vector<std::filesystem::path> files;
     Camera camera;
     glm::vec3 background{0.127438f, 0.300544f, 0.846873f};  ///< CornflowerBlue (100,149,237) linear
     glm::vec3 ambient{0.2f};

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -109,6 +111,7 @@ raytrace::TraceConfig referenceConfig(const Context& ctx, const scenes::Expectat
     config.layers = true;
     config.virtualImages = true;
     config.threads = ctx.threadsPerJob;
+    config.memoryLimit = ctx.options.memoryLimit;
     return config;
 }
 
@@ -150,6 +153,18 @@ std::string variantFlags(const std::string& variant) {
     const auto protections = raster::protectionsFromName(variant);
     for (const std::string& toggle : protections->disabledNames()) flags += " --" + toggle;
     return flags;
+}
+
+/// `text` as one POSIX shell word: as it is when it holds only safe characters, else in single
+/// quotes.
+std::string shellQuote(const std::string& text) {
+    const bool safe = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || std::strchr("/._-+,=:", c);
+    });
+    if (safe) return text;
+    std::string quoted = "'";
+    for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return quoted + "'";
 }
 
 /// The outcome of `row` against `expectation`: status and message.
@@ -237,7 +252,8 @@ public:
     void run() {
         const auto start = Clock::now();
         try {
-            m_scene = std::make_unique<scenes::Scene>(scenes::loadScene(m_file));
+            m_scene = std::make_unique<scenes::Scene>(
+                scenes::loadScene(m_file, {m_ctx.options.memoryLimit}));
             checkExpectations(*m_scene);
             std::vector<scenes::ExpectationSet> sets = m_scene->expectations;
             if (sets.empty()) sets.push_back(defaultSet());
@@ -318,7 +334,7 @@ private:
 
         const std::string traceCmd =
             fmt::format("stencilref trace {} -o {} --layers --virtual --spp {} --max-depth {}",
-                        m_file.string(), refExr, traceConfig.spp, traceConfig.maxDepth);
+                        sceneArgument(), refExr, traceConfig.spp, traceConfig.maxDepth);
         for (const scenes::VariantExpectation& v : variants) {
             checkTime();
             const auto start = Clock::now();
@@ -353,9 +369,11 @@ private:
             raster::RasterConfig config;
             config.protections = *raster::protectionsFromName(variant);
             config.spp = m_ctx.options.spp;
-            if (!m_rasterizer) m_rasterizer = std::make_unique<raster::Rasterizer>(*m_scene, 0);
+            if (!m_rasterizer)
+                m_rasterizer =
+                    std::make_unique<raster::Rasterizer>(*m_scene, 0, m_ctx.options.memoryLimit);
             row.commands.push_back(fmt::format(
-                "stencilref raster {}{} --spp {} -o {}", m_file.string(), variantFlags(variant),
+                "stencilref raster {}{} --spp {} -o {}", sceneArgument(), variantFlags(variant),
                 config.spp, (setDir(row.set) / (variant + ".exr")).generic_string()));
             return m_rasterizer->render(config);
         }
@@ -400,6 +418,16 @@ private:
             fmt::format("stencilref compare {} {}{} --diff-map {} --diff-scale {:g} --class-map {}",
                         refName(s), testExr, thresholdFlags(config), diff.generic_string(),
                         kDiffScale, classes.generic_string()));
+    }
+
+    /// The scene file as the row's commands name it: relative to the report folder, where the
+    /// commands run, quoted for a POSIX shell.
+    std::string sceneArgument() const {
+        std::error_code ec;
+        fs::path relative =
+            fs::relative(fs::absolute(m_file), fs::absolute(m_ctx.options.outDir), ec);
+        if (ec || relative.empty()) relative = fs::absolute(m_file);
+        return shellQuote(relative.generic_string());
     }
 
     std::string refName(int s) const { return (setDir(s) / "reference.exr").generic_string(); }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "scenes/limits.h"
 #include "validate/report.h"
 
 namespace stencilref::validate {
@@ -45,6 +46,8 @@ struct SuiteOptions {
     std::filesystem::path goldenDir;
     bool checkGoldens = false;   ///< compare each fresh reference against its golden
     bool updateGoldens = false;  ///< rewrite the goldens from the fresh references
+    /// Each scene's memory limit: its meshes and textures, and each frame (scenes/limits.h).
+    std::uint64_t memoryLimit = scenes::defaultMemoryLimit();
     /// Called after each scene with the scenes done and the total, never concurrently.
     std::function<void(int done, int total, const std::string& scene)> progress;
 };

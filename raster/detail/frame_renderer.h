@@ -7,11 +7,13 @@
 
 #include <glm/glm.hpp>
 
+#include <cstdint>
 #include "core/image.h"
 #include "raster/detail/gl.h"
 #include "raster/detail/gpu_scene.h"
 #include "raster/detail/passes.h"
 #include "raster/raster.h"
+
 #include "scenes/scenes.h"
 
 namespace stencilref::raster::detail {
@@ -20,7 +22,7 @@ namespace stencilref::raster::detail {
 class FrameRenderer {
 public:
     /// See Rasterizer::Rasterizer.
-    FrameRenderer(const scenes::Scene& scene, int threads);
+    FrameRenderer(const scenes::Scene& scene, int threads, std::uint64_t memoryLimit);
     ~FrameRenderer();
     FrameRenderer(const FrameRenderer&) = delete;
     FrameRenderer& operator=(const FrameRenderer&) = delete;

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -202,6 +203,12 @@ TEST(Cli, OptionsOutOfRangeExitTwoNamingTheOption) {
         {"raster " + scene + " --spp 0", "--spp"},
         {"raster " + scene + " --spp " + std::to_string(kMaxSpp + 1), "--spp"},
         {"raster " + scene + " --threads -1", "--threads"},
+        // One range for every --threads: a huge count is refused, not passed to TBB.
+        {"trace " + scene + " --threads 100000", "--threads"},
+        {"compare '" + kScenes + "textures/grass.png' '" + kScenes +
+             "textures/grass.png' --threads 100000",
+         "--threads"},
+        {"validate . --out x --threads 100000", "--threads"},
         {"raster " + scene + " --variant fancy", "--variant"},
     };
     for (const auto& c : cases) {
@@ -211,11 +218,68 @@ TEST(Cli, OptionsOutOfRangeExitTwoNamingTheOption) {
     }
 }
 
+std::string readAll(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(Cli, NoOutputMayBeAnInputOfTheRun) {
+    // The scene itself, under another spelling, and a texture the scene reads.
+    const auto dir = scratch("inputs");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir / "textures");
+    std::filesystem::copy_file(kScenes + "demo.json", dir / "demo.json");
+    for (const char* t : {"grass.png", "crate.png"})
+        std::filesystem::copy_file(kScenes + "textures/" + t, dir / "textures" / t);
+    const std::string scene = (dir / "demo.json").string();
+    const std::string before = readAll(scene), texture = readAll(dir / "textures/grass.png");
+    const std::string cases[] = {
+        "info '" + scene + "' --json '" + (dir / "." / "demo.json").string() + "'",
+        "trace '" + scene + "' -o '" + (dir / "out.exr").string() + "' --png '" +
+            (dir / "textures/grass.png").string() + "'",
+        "raster '" + scene + "' -o '" + (dir / "out.exr").string() + "' --json '" + scene + "'",
+    };
+    for (const std::string& c : cases) {
+        const CliRun r = run(c);
+        EXPECT_EQ(r.status, 2) << c << "\n" << r.out;
+        EXPECT_NE(r.out.find("is also an input"), std::string::npos) << r.out;
+    }
+    EXPECT_EQ(readAll(scene), before);
+    EXPECT_EQ(readAll(dir / "textures/grass.png"), texture);
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.exr"));  // nothing was written at all
+}
+
+TEST(Cli, AnUnwritableOutputStopsTheRunBeforeAnyOtherIsReplaced) {
+    const auto out = scratch("kept.exr");
+    { std::ofstream(out) << "an earlier result"; }
+    const CliRun r = run("trace '" + tinyScene() + "' -o '" + out.string() + "' --json '" +
+                         scratch("no-such-folder/x.json").string() + "'");
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_EQ(readAll(out), "an earlier result");
+}
+
+TEST(Cli, TheMemoryLimitRefusesAFrameBeforeItIsMadeAndReadsSizes) {
+    const std::string scene = "'" + tinyScene() + "' -o '" + scratch("memory.exr").string() + "'";
+    // The tiny scene's meshes take a few KiB; its 32 × 24 frame about 70 KiB in the ray
+    // tracer, 120 KiB in the rasterizer.
+    for (const char* command : {"trace ", "raster "}) {
+        const CliRun r = run(command + scene + " --memory-limit 40K");
+        EXPECT_EQ(r.status, 2) << r.out;
+        EXPECT_NE(r.out.find("over the memory limit of 40.0 KiB"), std::string::npos) << r.out;
+        EXPECT_EQ(run(command + scene + " --memory-limit 1M").status, 0);
+    }
+    for (const char* bad : {"abc", "-1G", "12X", "0", "1e30T"}) {
+        const CliRun r = run("trace " + scene + " --memory-limit " + bad);
+        EXPECT_EQ(r.status, 2) << bad << "\n" << r.out;
+        EXPECT_EQ(r.out.rfind("stencilref: error: --memory-limit", 0), 0u) << r.out;
+    }
+}
+
 TEST(Cli, HelpGivesTheDefaultOfEveryOption) {
     // CLI11 shows a captured default as TYPE=VALUE; flags and options without one say
     // "default: ..." in their description; required ones have none.
     static const std::regex kDefault(R"(\S=\S|default: |REQUIRED)");
-    for (const char* command : {"info", "trace", "raster"}) {
+    for (const char* command : {"info", "trace", "raster", "compare", "validate", "merge"}) {
         const CliRun r = run(std::string(command) + " --help");
         ASSERT_EQ(r.status, 0) << r.out;
         // One entry per option: its first line starts with "  -", continuations with spaces.

@@ -549,6 +549,7 @@ TEST(SceneBudget, DefaultLimitIsThreeQuartersOfThePhysicalMemory) {
     EXPECT_LE(defaultMemoryLimit(), physical / 4 * 3 + 4 * page);
     EXPECT_GE(defaultMemoryLimit(), physical / 4 * 3 - 4 * page);
     EXPECT_EQ(formatBytes(640), "640 bytes");
+    EXPECT_EQ(formatBytes(1536), "1.5 KiB");
     EXPECT_EQ(formatBytes(3u << 20), "3.0 MiB");
     EXPECT_EQ(formatBytes(std::uint64_t(3) << 29), "1.5 GiB");
 }
@@ -601,7 +602,26 @@ TEST(RenderLimits, AcceptTheirBoundsAndNameTheSettingOutsideThem) {
     EXPECT_EQ(message({kMaxSpp + 1, 1, 0}), "samples per pixel must be in 1..4096, got 4097");
     EXPECT_EQ(message({1, -1, 0}), "the mirror depth must be in 0..64, got -1");
     EXPECT_EQ(message({1, 65, 0}), "the mirror depth must be in 0..64, got 65");
-    EXPECT_EQ(message({1, 1, -2}), "the thread count must be >= 0, got -2");
+    EXPECT_EQ(message({1, 1, -2}), "the thread count must be in 0..256, got -2");
+    EXPECT_EQ(message({1, 1, 257}), "the thread count must be in 0..256, got 257");
+    EXPECT_NO_THROW(checkRenderLimits({1, 1, kMaxThreads}));
+}
+
+TEST(RenderLimits, AFrameOverTheMemoryLimitIsRefusedWithItsEstimate) {
+    // 1000 × 500 pixels of 64 bytes: 32,000,000 bytes = 30.5 MiB.
+    EXPECT_NO_THROW(checkFrameMemory(1000, 500, 64, 32'000'000, "the frame"));
+    try {
+        checkFrameMemory(1000, 500, 64, 31'999'999, "the frame");
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(e.message().find("the frame of 1000×500 pixels need about 30.5 MiB"),
+                  std::string::npos)
+            << e.message();
+        EXPECT_NE(e.message().find("over the memory limit of 30.5 MiB"), std::string::npos)
+            << e.message();
+    }
+    // The largest frame, 16384² with 30 planes, does not overflow the arithmetic.
+    EXPECT_THROW(checkFrameMemory(kMaxImageSide, kMaxImageSide, 240, 1ull << 30, "f"), Error);
 }
 
 TEST(SceneHash, IsFnv1a64) {

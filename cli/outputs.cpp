@@ -1,0 +1,53 @@
+// RunOutputs: a subcommand's files through one OutputSet, stdout after them.
+
+#include "cli/outputs.h"
+
+#include <cstdio>
+#include <fstream>
+
+#include "core/error.h"
+
+namespace stencilref::cli {
+
+void RunOutputs::protect(const std::vector<std::filesystem::path>& inputs) {
+    for (const std::filesystem::path& input : inputs) protect(input);
+}
+
+void RunOutputs::addImage(const std::string& path) {
+    if (path.empty()) return;
+    checkImageOutput(path);
+    m_set.add(path);
+}
+
+void RunOutputs::addText(const std::string& path) {
+    if (path.empty() || path == "-") return;
+    m_set.add(path);
+}
+
+void RunOutputs::stageImage(const Image& image, const std::string& path) {
+    if (!path.empty()) stencilref::stageImage(m_set, image, path);
+}
+
+void RunOutputs::stageText(const std::string& path, const std::string& text) {
+    if (path.empty()) return;
+    if (path == "-") {
+        m_stdout += text;
+        return;
+    }
+    m_set.stage(path, [&](const std::filesystem::path& temporary) {
+        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+        out << text;
+        out.close();
+        if (!out) throw Error(path, "cannot write the file");
+    });
+}
+
+void RunOutputs::commit() {
+    m_set.commit();
+    if (!m_stdout.empty()) {
+        std::fwrite(m_stdout.data(), 1, m_stdout.size(), stdout);
+        std::fflush(stdout);
+    }
+}
+
+}  // namespace stencilref::cli
