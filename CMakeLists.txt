@@ -10,6 +10,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(STENCILREF_BUILD_TESTS "Build the GoogleTest suites" ON)
+# libFuzzer harnesses of the file readers (fuzz/; clang only, the `fuzz` preset, scripts/fuzz.sh).
+option(STENCILREF_FUZZ "Build the libFuzzer harnesses in fuzz/" OFF)
 
 # Every dependency is a Debian 12 package (scripts/install-deps.sh); nothing is downloaded.
 find_package(glm CONFIG REQUIRED)
@@ -54,4 +56,8 @@ add_subdirectory(examples)
 if(STENCILREF_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+endif()
+
+if(STENCILREF_FUZZ)
+    add_subdirectory(fuzz)
 endif()

@@ -63,9 +63,11 @@ void writeReport(const Report& report, const std::filesystem::path& dir) {
     };
     OutputSet outputs;
     for (const auto& [name, bytes] : files) outputs.add(dir / name);
-    for (const auto& [name, bytes] : files)
-        outputs.stage(dir / name,
-                      [&](const std::filesystem::path& temporary) { writeBytes(temporary, bytes); });
+    // Not a structured binding: clang before 16 cannot capture one in a lambda (the fuzz preset).
+    for (const auto& file : files)
+        outputs.stage(dir / file.first, [&](const std::filesystem::path& temporary) {
+            writeBytes(temporary, file.second);
+        });
     outputs.commit();
 }
 
