@@ -30,9 +30,15 @@ void to_json(json& j, const ClassCount& c) {
 }
 
 void to_json(json& j, const RowMetrics& m) {
-    j = {{"meanError", m.meanError}, {"maxError", m.maxError}, {"maxX", m.maxX},
-         {"maxY", m.maxY},           {"rmse", m.rmse},         {"psnr", m.psnr ? json(*m.psnr) : json(nullptr)},
-         {"p99", m.p99},             {"pixels", m.pixels},     {"pixelsOverWarn", m.pixelsOverWarn},
+    j = {{"meanError", m.meanError},
+         {"maxError", m.maxError},
+         {"maxX", m.maxX},
+         {"maxY", m.maxY},
+         {"rmse", m.rmse},
+         {"psnr", m.psnr ? json(*m.psnr) : json(nullptr)},
+         {"p99", m.p99},
+         {"pixels", m.pixels},
+         {"pixelsOverWarn", m.pixelsOverWarn},
          {"pixelsOverFail", m.pixelsOverFail}};
 }
 
@@ -73,8 +79,10 @@ void to_json(json& j, const GoldenCheck& g) {
 }
 
 void to_json(json& j, const ReportSettings& s) {
-    j = {{"toolVersion", s.toolVersion}, {"spp", s.spp},
-         {"testMode", s.testMode},       {"shard", nullIfEmpty(s.shard)},
+    j = {{"toolVersion", s.toolVersion},
+         {"spp", s.spp},
+         {"testMode", s.testMode},
+         {"shard", nullIfEmpty(s.shard)},
          {"scenes", s.scenes}};
 }
 
@@ -203,9 +211,8 @@ RowMetrics readMetrics(const Node& n) {
 }
 
 RowImages readImages(const Node& n) {
-    return {n["reference"].textOrNull(), n["test"].textOrNull(),
-            n["diff"].textOrNull(),      n["classes"].textOrNull(),
-            n["referenceExr"].textOrNull(), n["testExr"].textOrNull()};
+    return {n["reference"].textOrNull(), n["test"].textOrNull(),         n["diff"].textOrNull(),
+            n["classes"].textOrNull(),   n["referenceExr"].textOrNull(), n["testExr"].textOrNull()};
 }
 
 Row readRow(const Node& n) {
@@ -229,8 +236,8 @@ Row readRow(const Node& n) {
 }
 
 GoldenCheck readGolden(const Node& n) {
-    return {n["scene"].text(),    n["set"].integer(),        n["exact"].flag(),
-            n["why"].textOrNull(), n["status"].status(),      n["message"].textOrNull()};
+    return {n["scene"].text(),     n["set"].integer(),   n["exact"].flag(),
+            n["why"].textOrNull(), n["status"].status(), n["message"].textOrNull()};
 }
 
 ReportSettings readSettings(const Node& n) {
@@ -239,8 +246,12 @@ ReportSettings readSettings(const Node& n) {
 }
 
 Environment readEnvironment(const Node& n) {
-    return {n["cpu"].text(),         n["isa"].text(),        n["embreeVersion"].text(),
-            n["mesaVersion"].text(), n["llvmVersion"].text(), n["glRenderer"].text(),
+    return {n["cpu"].text(),
+            n["isa"].text(),
+            n["embreeVersion"].text(),
+            n["mesaVersion"].text(),
+            n["llvmVersion"].text(),
+            n["glRenderer"].text(),
             n["openImageIOVersion"].text()};
 }
 
@@ -276,8 +287,10 @@ std::string lineColumn(const std::string& text, std::size_t offset) {
     offset = std::min(offset, text.size());
     std::size_t line = 1, column = 1;
     for (std::size_t i = 0; i + 1 < offset; ++i) {
-        if (text[i] == '\n') ++line, column = 1;
-        else ++column;
+        if (text[i] == '\n')
+            ++line, column = 1;
+        else
+            ++column;
     }
     return fmt::format("line {}, column {}", line, column);
 }
@@ -361,7 +374,8 @@ Report mergeReports(const std::vector<Report>& shards) {
         // The shards ran side by side: the wall time is the longest shard's, the CPU time adds.
         merged.totalSeconds = std::max(merged.totalSeconds, shard.totalSeconds);
         merged.cpuSeconds += shard.cpuSeconds;
-        const bool slower = merged.slowestScene.empty() || shard.slowestSeconds > merged.slowestSeconds;
+        const bool slower =
+            merged.slowestScene.empty() || shard.slowestSeconds > merged.slowestSeconds;
         if (!shard.slowestScene.empty() && slower) {
             merged.slowestScene = shard.slowestScene;
             merged.slowestSeconds = shard.slowestSeconds;
