@@ -58,6 +58,8 @@ seed report fuzz/corpus/report/*
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# Leaks inside third-party libraries that we cannot fix (each explained in the file).
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/fuzz/lsan.supp:print_suppressions=0}
 mkdir -p "$build/logs"
 pids=()
 for t in "${targets[@]}"; do

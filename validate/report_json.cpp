@@ -302,7 +302,17 @@ Report readReportJson(const std::filesystem::path& path) {
     const std::string text = readText(path);
     json root;
     try {
-        root = json::parse(text);
+        // Every later walk over the document (the values that errors show are dumped
+        // recursively) goes as deep as the file nests: refuse nesting no report has while
+        // parsing, which nlohmann does without recursion.
+        root = json::parse(text, [&](int depth, json::parse_event_t event, json&) {
+            if ((event == json::parse_event_t::object_start ||
+                 event == json::parse_event_t::array_start) &&
+                depth >= kMaxReportJsonDepth)
+                throw Error(file,
+                            fmt::format("JSON nested deeper than {} levels", kMaxReportJsonDepth));
+            return true;
+        });
     } catch (const json::parse_error& e) {
         throw Error(file, lineColumn(text, e.byte), "not valid JSON");
     } catch (const json::exception& e) {

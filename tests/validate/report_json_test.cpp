@@ -125,6 +125,31 @@ TEST_F(ReportJsonTest, NotAnObjectOrNotJsonIsRefused) {
     EXPECT_THROW(readReportJson(path.parent_path() / "none.json"), Error);
 }
 
+// Found by fuzz/fuzz_report.cpp: a value nested thousands of levels deep overflowed the stack
+// when the error message dumped it.
+TEST_F(ReportJsonTest, DeepNestingIsRefusedWithoutRecursion) {
+    const std::size_t depth = 100000;
+    const std::string deep = std::string(depth, '[') + std::string(depth, ']');
+    for (const std::string& text : {deep, "{\"schemaVersion\": " + deep + "}"}) {
+        try {
+            readReportJson(write(text));
+            FAIL() << "no error";
+        } catch (const Error& e) {
+            EXPECT_NE(e.message().find("nested deeper than 64 levels"), std::string::npos)
+                << e.message();
+        }
+    }
+    // As deep as the limit is still read (and refused for what it holds, not for its depth).
+    const std::string limit =
+        std::string(kMaxReportJsonDepth, '[') + std::string(kMaxReportJsonDepth, ']');
+    try {
+        readReportJson(write(limit));
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.message().find("nested"), std::string::npos) << e.message();
+    }
+}
+
 /// sampleReport() cut into shard `i` of 2: broken+demo, then teapot.
 Report shard(int i) {
     Report report = sampleReport();
@@ -188,7 +213,8 @@ TEST(MergeReports, RefusesASceneInTwoShards) {
 }
 
 TEST(MergeReports, RefusesASceneInNoShard) {
-    EXPECT_EQ(mergeError({shard(0)}), "merge: scene scenes/teapot.json of the suite is in no shard");
+    EXPECT_EQ(mergeError({shard(0)}),
+              "merge: scene scenes/teapot.json of the suite is in no shard");
     EXPECT_EQ(mergeError({}), "merge: no reports to merge");
 }
 
