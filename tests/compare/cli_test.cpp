@@ -155,7 +155,7 @@ TEST(CompareCli, HelpListsEveryFlagWithItsDefault) {
           "--fail-percent", "--edge-radius", "--edge-budget", "--channels", "--space",
           "--perceptual", "--warn-as-error", "--threads", "--quiet", "--force"})
         EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
-    for (const char* dflt : {"=10", "=3", "=1", "=0.5", "=srgb", "=0", "default 0.1"})
+    for (const char* dflt : {"=10", "=3", "=1", "=0.5", "=srgb", "=0", "default: 0.1"})
         EXPECT_NE(r.out.find(dflt), std::string::npos) << dflt;
 }
 
