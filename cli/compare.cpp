@@ -13,27 +13,12 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/json.h"
 #include "cli/outputs.h"
 #include "compare/compare.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "scenes/limits.h"
-
-// std::optional as a JSON value or null (nlohmann 3.11.2 has no serializer of its own).
-namespace nlohmann {
-template <typename T>
-struct adl_serializer<std::optional<T>> {
-    static void to_json(json& j, const std::optional<T>& value) {
-        if (value)
-            j = *value;
-        else
-            j = nullptr;
-    }
-    static void from_json(const json& j, std::optional<T>& value) {
-        value = j.is_null() ? std::nullopt : std::optional<T>(j.get<T>());
-    }
-};
-}  // namespace nlohmann
 
 namespace stencilref::compare {
 

@@ -259,7 +259,11 @@ void writeImage(const Image& image, const std::filesystem::path& path) {
     outputs.commit();
 }
 
-ImageHeader readImageHeader(const std::filesystem::path& path, const char* what) {
+namespace {
+
+/// Opens a regular image file for reading; throws stencilref::Error naming it and `what`.
+std::unique_ptr<OIIO::ImageInput> openImageFile(const std::filesystem::path& path,
+                                                const char* what) {
     const std::string file = path.string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
@@ -270,21 +274,21 @@ ImageHeader readImageHeader(const std::filesystem::path& path, const char* what)
     if (!in)
         throw Error(file,
                     fmt::format("cannot read {}: {}", what, oiioError<OIIO::ImageInput>(nullptr)));
+    return in;
+}
+
+}  // namespace
+
+ImageHeader readImageHeader(const std::filesystem::path& path, const char* what) {
+    const std::string file = path.string();
+    std::unique_ptr<OIIO::ImageInput> in = openImageFile(path, what);
     const OIIO::ImageSpec& spec = in->spec();
     return {spec.width, spec.height, spec.nchannels};
 }
 
 Image readImage(const std::filesystem::path& path, int maxSide, const char* what) {
     const std::string file = path.string();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw Error(file, fmt::format("cannot read {}: {}", what,
-                                      std::filesystem::exists(path, ec) ? "not a regular file"
-                                                                        : "no such file"));
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
-    if (!in)
-        throw Error(file,
-                    fmt::format("cannot read {}: {}", what, oiioError<OIIO::ImageInput>(nullptr)));
+    std::unique_ptr<OIIO::ImageInput> in = openImageFile(path, what);
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.depth > 1 || spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
         throw Error(file, fmt::format("cannot read {}: unsupported size {}×{}×{} with {} channels",
