@@ -32,6 +32,9 @@ void* Image::allocatePlane(std::size_t bytes) {
     if (bytes < kMappedPlaneBytes) return ::operator new(bytes, std::align_val_t(kPlaneAlignment));
     void* plane = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (plane == MAP_FAILED) throw std::bad_alloc();
+    // Every page of a plane is written (filled, then read into or rendered to), so 2 MiB pages
+    // cost no memory and save 511 of every 512 page faults. Advice only: failure is harmless.
+    madvise(plane, bytes, MADV_HUGEPAGE);
     return plane;  // page-aligned
 }
 
