@@ -13,15 +13,31 @@ namespace stencilref::compare {
 
 namespace {
 
-/// The heat map's colour for t in [0, 1], sRGB: black, red, yellow, white at 0, 1/3, 2/3, 1.
-std::array<float, 3> heat(float t) {
-    const float v = 3.0f * std::clamp(t, 0.0f, 1.0f);
-    return {std::clamp(v, 0.0f, 1.0f), std::clamp(v - 1.0f, 0.0f, 1.0f),
-            std::clamp(v - 2.0f, 0.0f, 1.0f)};
+/// The linear value of every 8-bit sRGB level: maps are PNGs, so each colour is chosen as an
+/// 8-bit level and stored as the linear value that encodes back to exactly that level.
+struct SrgbLevels {
+    std::array<float, 256> linear{};
+    SrgbLevels() {
+        for (int v = 0; v < 256; ++v) linear[std::size_t(v)] = srgbToLinear(float(v) / 255.0f);
+    }
+    float operator()(float srgb) const {
+        return linear[std::size_t(std::lround(std::clamp(srgb, 0.0f, 1.0f) * 255.0f))];
+    }
+};
+
+/// The heat map's 256 colours (linear), for t = level / 255: black, red, yellow and white at
+/// 0, 1/3, 2/3 and 1 in sRGB.
+std::array<std::array<float, 3>, 256> heatColours(const SrgbLevels& levels) {
+    std::array<std::array<float, 3>, 256> table{};
+    for (int k = 0; k < 256; ++k) {
+        const float v = 3.0f * float(k) / 255.0f;
+        table[std::size_t(k)] = {levels(v), levels(v - 1.0f), levels(v - 2.0f)};
+    }
+    return table;
 }
 
-void setDisplayColour(Image& image, std::size_t i, const std::array<float, 3>& srgb) {
-    for (std::size_t c = 0; c < 3; ++c) image.channel(c)[i] = srgbToLinear(srgb[c]);
+void setColour(Image& image, std::size_t i, const std::array<float, 3>& linear) {
+    for (std::size_t c = 0; c < 3; ++c) image.channel(c)[i] = linear[c];
 }
 
 }  // namespace
@@ -35,6 +51,9 @@ Image makeDiffMap(const Image& reference, const Image& test, const CompareConfig
     const detail::ColourPlanes tst = detail::colourPlanes(test, config.compareAlpha);
     const detail::Encoder encoder(config.space);
     const std::size_t width = std::size_t(reference.width());
+    const SrgbLevels levels;
+    const auto colours = heatColours(levels);
+    const std::array<float, 3> magenta = {1.0f, 0.0f, 1.0f};
     detail::forEachRow(reference.height(), config.threads, [&](int y) {
         for (std::size_t i = std::size_t(y) * width; i < std::size_t(y + 1) * width; ++i) {
             const detail::simd::vfloat4 r = ref.load(i), t = tst.load(i);
@@ -42,11 +61,12 @@ Image makeDiffMap(const Image& reference, const Image& test, const CompareConfig
             for (int c = 0; c < ref.count; ++c)
                 finite = finite && detail::finiteLanes(r)[c] && detail::finiteLanes(t)[c];
             if (!finite) {
-                setDisplayColour(map, i, {1.0f, 0.0f, 1.0f});
+                setColour(map, i, magenta);
                 continue;
             }
             const float d = detail::colourDistance(encoder.encode(r), encoder.encode(t), ref.count);
-            setDisplayColour(map, i, heat(float(double(d) * scale)));
+            const double level = std::clamp(double(d) * scale, 0.0, 1.0) * 255.0;
+            setColour(map, i, colours[std::size_t(std::lround(level))]);
         }
     });
     return map;
@@ -57,19 +77,28 @@ Image makeClassMap(const Image& reference, const CompareResult& result) {
     Image map(reference.width(), reference.height());
     const detail::ColourPlanes ref = detail::colourPlanes(reference, false);
     const std::size_t width = std::size_t(reference.width());
+    const SrgbLevels levels;
+    std::array<std::array<float, 3>, kClassCount + 1> colours{};
+    for (int k = 1; k <= kClassCount; ++k) {
+        const std::array<std::uint8_t, 3> c = classColour(ArtifactClass(k));
+        for (std::size_t j = 0; j < 3; ++j) colours[std::size_t(k)][j] = levels.linear[c[j]];
+    }
+    const detail::Encoder srgb(Space::Srgb);
     detail::forEachRow(reference.height(), 0, [&](int y) {
         for (std::size_t i = std::size_t(y) * width; i < std::size_t(y + 1) * width; ++i) {
             const ArtifactClass cls = result.classMap[i];
-            if (cls == ArtifactClass::None) {
-                // Passing pixels: the reference's luminance, dimmed, so the classes stand out.
-                const float lum = detail::luminance(ref.load(i));
-                const float grey =
-                    std::isfinite(lum) ? 0.35f * linearToSrgb(std::clamp(lum, 0.0f, 1.0f)) : 0.0f;
-                setDisplayColour(map, i, {grey, grey, grey});
+            if (cls != ArtifactClass::None) {
+                setColour(map, i, colours[std::size_t(cls)]);
                 continue;
             }
-            const std::array<std::uint8_t, 3> c = classColour(cls);
-            setDisplayColour(map, i, {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f});
+            // Passing pixels: the reference's luminance, dimmed, so the classes stand out.
+            const float lum = detail::luminance(ref.load(i));
+            const float encoded =
+                std::isfinite(lum)
+                    ? srgb.encode(detail::simd::vfloat4(std::clamp(lum, 0.0f, 1.0f)))[0]
+                    : 0.0f;
+            const float grey = levels(0.35f * encoded);
+            setColour(map, i, {grey, grey, grey});
         }
     });
     return map;
