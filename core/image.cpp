@@ -283,22 +283,40 @@ std::unique_ptr<OIIO::ImageInput> openImageFile(const std::filesystem::path& pat
 }  // namespace
 
 ImageHeader readImageHeader(const std::filesystem::path& path, const char* what) {
-    const std::string file = path.string();
     std::unique_ptr<OIIO::ImageInput> in = openImageFile(path, what);
     const OIIO::ImageSpec& spec = in->spec();
     return {spec.width, spec.height, spec.nchannels};
 }
 
-Image readImage(const std::filesystem::path& path, int maxSide, const char* what) {
-    const std::string file = path.string();
-    std::unique_ptr<OIIO::ImageInput> in = openImageFile(path, what);
-    const OIIO::ImageSpec& spec = in->spec();
+struct ImageReader::Impl {
+    std::string file;
+    const char* what = "image";
+    std::unique_ptr<OIIO::ImageInput> in;
+    OIIO::ImageSpec spec;
+    std::vector<std::string> channels;              ///< in Image order
+    std::vector<std::vector<std::size_t>> targets;  ///< file channel → Image channels
+    std::map<std::string, std::string> metadata;
+    bool decodeSrgb = false;
+    std::vector<float> interleaved;  ///< one strip of the file's channels
+
+    [[noreturn]] void fail(const std::string& why) const {
+        throw Error(file, fmt::format("cannot read {}: {}", what, why));
+    }
+};
+
+ImageReader::ImageReader(const std::filesystem::path& path, int maxSide, const char* what)
+    : m_impl(std::make_unique<Impl>()) {
+    Impl& r = *m_impl;
+    r.file = path.string();
+    r.what = what;
+    r.in = openImageFile(path, what);
+    r.spec = r.in->spec();
+    const OIIO::ImageSpec& spec = r.spec;
     if (spec.depth > 1 || spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-        throw Error(file, fmt::format("cannot read {}: unsupported size {}×{}×{} with {} channels",
-                                      what, spec.width, spec.height, spec.depth, spec.nchannels));
+        r.fail(fmt::format("unsupported size {}×{}×{} with {} channels", spec.width, spec.height,
+                           spec.depth, spec.nchannels));
     if (spec.width > maxSide || spec.height > maxSide)
-        throw Error(file, fmt::format("cannot read {}: {}×{} pixels, at most {} a side", what,
-                                      spec.width, spec.height, maxSide));
+        r.fail(fmt::format("{}×{} pixels, at most {} a side", spec.width, spec.height, maxSide));
 
     // Where each channel of the file goes: R, G, B, A keep slots 0..3; a grey file ("Y")
     // fills R, G and B; every other channel follows in byte-wise name order, which is the order
@@ -314,47 +332,77 @@ Image readImage(const std::filesystem::path& path, int maxSide, const char* what
     }
     std::sort(extras.begin(), extras.end());
     if (std::adjacent_find(extras.begin(), extras.end()) != extras.end())
-        throw Error(file, fmt::format("cannot read {}: two channels have the same name", what));
-
-    Image image(spec.width, spec.height);
-    for (const std::string& name : extras) image.addChannel(name);
-    std::vector<std::vector<std::size_t>> targets(fileChannels);
+        r.fail("two channels have the same name");
+    r.channels.assign(std::begin(Image::kColourChannels), std::end(Image::kColourChannels));
+    r.channels.insert(r.channels.end(), extras.begin(), extras.end());
+    r.targets.resize(fileChannels);
     for (std::size_t c = 0; c < fileChannels; ++c) {
         if (names[c] == "Y" && !hasRgb)
-            targets[c] = {0, 1, 2};
+            r.targets[c] = {0, 1, 2};
         else
-            targets[c] = {*image.findChannel(names[c])};
+            r.targets[c] = {std::size_t(std::find(r.channels.begin(), r.channels.end(), names[c]) -
+                                        r.channels.begin())};
     }
 
     // 8- and 16-bit files (PNG textures) hold sRGB colour; float files (EXR) hold linear values.
-    const bool decodeSrgb =
-        !spec.format.is_floating_point() && in->format_name() != std::string("openexr");
-
-    const std::size_t width = std::size_t(spec.width);
-    const std::size_t strip = rowsPerStrip(image, fileChannels * sizeof(float), kReadStripBytes);
-    std::vector<float> interleaved(strip * width * fileChannels);
-    for (std::size_t y0 = 0; y0 < std::size_t(spec.height); y0 += strip) {
-        const std::size_t y1 = std::min(y0 + strip, std::size_t(spec.height));
-        if (!in->read_scanlines(0, 0, spec.y + int(y0), spec.y + int(y1), 0, 0, spec.nchannels,
-                                OIIO::TypeDesc::FLOAT, interleaved.data()))
-            throw Error(file, fmt::format("cannot read {}: {}", what, oiioError(in.get())));
-        for (std::size_t c = 0; c < fileChannels; ++c) {
-            for (const std::size_t target : targets[c]) {
-                const std::span<float> plane = image.channel(target);
-                const bool srgb = decodeSrgb && target < 3;
-                for (std::size_t i = y0 * width, j = c; i < y1 * width; ++i, j += fileChannels)
-                    plane[i] = srgb ? srgbToLinear(interleaved[j]) : interleaved[j];
-            }
-        }
-    }
+    r.decodeSrgb =
+        !spec.format.is_floating_point() && r.in->format_name() != std::string("openexr");
 
     for (const OIIO::ParamValue& attribute : spec.extra_attribs) {
         const std::string name = attribute.name().string();
         if (name.size() > kMetadataPrefix.size() && name.starts_with(kMetadataPrefix) &&
             attribute.type() == OIIO::TypeString)
-            image.metadata()[name.substr(kMetadataPrefix.size())] = attribute.get_string();
+            r.metadata[name.substr(kMetadataPrefix.size())] = attribute.get_string();
     }
-    in->close();
+}
+
+ImageReader::~ImageReader() = default;
+
+int ImageReader::width() const { return m_impl->spec.width; }
+int ImageReader::height() const { return m_impl->spec.height; }
+const std::vector<std::string>& ImageReader::channelNames() const { return m_impl->channels; }
+const std::map<std::string, std::string>& ImageReader::metadata() const { return m_impl->metadata; }
+
+Image ImageReader::makeBand(int rows) const {
+    Image band(width(), std::clamp(rows, 1, height()));
+    for (std::size_t c = 4; c < m_impl->channels.size(); ++c) band.addChannel(m_impl->channels[c]);
+    return band;
+}
+
+int ImageReader::readRows(int y, Image& band) {
+    Impl& r = *m_impl;
+    const OIIO::ImageSpec& spec = r.spec;
+    STENCILREF_CHECK_EQ(band.width(), spec.width);
+    STENCILREF_CHECK_EQ(band.channelNames().size(), r.channels.size());
+    STENCILREF_CHECK(y >= 0 && y < spec.height);
+    const int rows = std::min(band.height(), spec.height - y);
+    const std::size_t fileChannels = std::size_t(spec.nchannels);
+    const std::size_t width = std::size_t(spec.width);
+    const std::size_t strip = rowsPerStrip(band, fileChannels * sizeof(float), kReadStripBytes);
+    r.interleaved.resize(strip * width * fileChannels);
+    for (std::size_t s0 = 0; s0 < std::size_t(rows); s0 += strip) {
+        const std::size_t s1 = std::min(s0 + strip, std::size_t(rows));
+        const int fileY = spec.y + y + int(s0);
+        if (!r.in->read_scanlines(0, 0, fileY, fileY + int(s1 - s0), 0, 0, spec.nchannels,
+                                  OIIO::TypeDesc::FLOAT, r.interleaved.data()))
+            r.fail(oiioError(r.in.get()));
+        for (std::size_t c = 0; c < fileChannels; ++c) {
+            for (const std::size_t target : r.targets[c]) {
+                const std::span<float> plane = band.channel(target);
+                const bool srgb = r.decodeSrgb && target < 3;
+                for (std::size_t i = s0 * width, j = c; i < s1 * width; ++i, j += fileChannels)
+                    plane[i] = srgb ? srgbToLinear(r.interleaved[j]) : r.interleaved[j];
+            }
+        }
+    }
+    return rows;
+}
+
+Image readImage(const std::filesystem::path& path, int maxSide, const char* what) {
+    ImageReader reader(path, maxSide, what);
+    Image image = reader.makeBand(reader.height());
+    reader.readRows(0, image);
+    image.metadata() = reader.metadata();
     return image;
 }
 

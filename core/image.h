@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -119,6 +120,35 @@ ImageHeader readImageHeader(const std::filesystem::path& path, const char* what 
 /// messages start with "cannot read <what>" (`what` names the file's role: "image", "texture").
 Image readImage(const std::filesystem::path& path, int maxSide = std::numeric_limits<int>::max(),
                 const char* what = "image");
+
+/// An image file read a band of rows at a time, with readImage's conventions (the channel order,
+/// sRGB decoding of 8-bit files, the metadata, the size limit and the error messages), so that a
+/// large image need not be held whole. readImage reads through it. Rows are read top to bottom.
+class ImageReader {
+public:
+    /// Opens `path` and reads its header. Throws stencilref::Error ("cannot read <what>: ...").
+    explicit ImageReader(const std::filesystem::path& path,
+                         int maxSide = std::numeric_limits<int>::max(), const char* what = "image");
+    ~ImageReader();
+    ImageReader(const ImageReader&) = delete;
+    ImageReader& operator=(const ImageReader&) = delete;
+
+    int width() const;
+    int height() const;
+    /// The channels in Image order: R, G, B, A, then the file's others sorted byte-wise.
+    const std::vector<std::string>& channelNames() const;
+    /// The `stencilref:` metadata, prefix removed.
+    const std::map<std::string, std::string>& metadata() const;
+    /// An image of width() × `rows` (at most height()) with channelNames(), to read bands into.
+    Image makeBand(int rows) const;
+    /// Reads rows y, y + 1, ... into the top rows of `band` (from makeBand) until the band or the
+    /// file ends, and gives how many were read. Throws stencilref::Error.
+    int readRows(int y, Image& band);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
 
 /// sRGB transfer function (IEC 61966-2-1), component-wise on [0, 1].
 float linearToSrgb(float linear);

@@ -614,5 +614,48 @@ TEST_F(ImageFileTest, FileLargerThanTheLimitIsRefusedNamingBothSizes) {
     }
 }
 
+TEST_F(ImageFileTest, ReadingInBandsGivesReadImagesPlanesAndMetadata) {
+    // 37 rows read 8 at a time (the last band short), channels and metadata as readImage's.
+    Image image(11, 37);
+    image.addChannel("objectId");
+    image.addChannel("Z");
+    for (std::size_t c = 0; c < image.channelNames().size(); ++c)
+        for (std::size_t i = 0; i < image.pixelCount(); ++i)
+            image.channel(c)[i] = float(c * 1000 + i) * 0.25f;
+    image.metadata()["spp"] = "1";
+    const fs::path path = dir() / "bands.exr";
+    writeImage(image, path);
+    const Image whole = readImage(path);
+
+    ImageReader reader(path);
+    EXPECT_EQ(reader.width(), 11);
+    EXPECT_EQ(reader.height(), 37);
+    EXPECT_EQ(reader.channelNames(), whole.channelNames());
+    EXPECT_EQ(reader.metadata(), whole.metadata());
+    Image band = reader.makeBand(8);
+    EXPECT_EQ(band.height(), 8);
+    std::vector<int> counts;
+    for (int y = 0; y < reader.height();) {
+        const int rows = reader.readRows(y, band);
+        counts.push_back(rows);
+        for (std::size_t c = 0; c < whole.channelNames().size(); ++c)
+            for (int r = 0; r < rows; ++r)
+                for (int x = 0; x < 11; ++x)
+                    ASSERT_EQ(band.at(c, x, r), whole.at(c, x, y + r))
+                        << c << " " << x << " " << y + r;
+        y += rows;
+    }
+    EXPECT_EQ(counts, (std::vector<int>{8, 8, 8, 8, 5}));
+}
+
+TEST_F(ImageFileTest, AReaderNamesAMissingFileBeforeAnyPixel) {
+    try {
+        ImageReader reader(dir() / "missing.exr");
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.message(), "cannot read image: no such file");
+    }
+}
+
 }  // namespace
 }  // namespace stencilref
