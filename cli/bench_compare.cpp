@@ -224,6 +224,7 @@ Command addBenchCompareCommand(CLI::App& bench) {
         int width = 3840;
         int height = 2160;
         int repeat = 5;
+        int perceptualRepeat = 1;
         std::string dir;
         std::string idiff = "idiff";
         std::string json;
@@ -242,6 +243,10 @@ Command addBenchCompareCommand(CLI::App& bench) {
     sub->add_option("--repeat", o->repeat, "Timed runs of each command (medians are printed)")
         ->capture_default_str()
         ->check(CLI::Range(1, 100));
+    sub->add_option("--perceptual-repeat", o->perceptualRepeat,
+                    "Timed runs of the perceptual metric, after the others (0 = none)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 100));
     sub->add_option("--dir", o->dir,
                     "Folder for the bench files, kept afterwards (default: a temporary folder, "
                     "removed)")
@@ -303,15 +308,20 @@ Command addBenchCompareCommand(CLI::App& bench) {
                      {0, 1}},
                 };
                 // One warm-up run of each (page cache, first loads), then the timed runs,
-                // interleaved so that drift on a shared machine hits every series alike.
-                for (Series& s : series) runProcess(s.argv);
+                // interleaved so that drift on a shared machine hits every series alike. The
+                // perceptual metric, ten times slower in both tools, is timed apart.
+                const std::size_t perceptual = 3;
+                for (std::size_t k = 0; k < perceptual; ++k) runProcess(series[k].argv);
                 for (int rep = 0; rep < o->repeat; ++rep)
-                    for (Series& s : series) s.run();
+                    for (std::size_t k = 0; k < perceptual; ++k) series[k].run();
+                for (int rep = 0; rep < o->perceptualRepeat; ++rep)
+                    for (std::size_t k = perceptual; k < series.size(); ++k) series[k].run();
 
                 const Series& idiff = series[0];
                 say("                              median s   peak RSS MiB   s / idiff   RSS / "
                     "idiff");
                 for (const Series& s : series) {
+                    if (s.seconds.empty()) continue;
                     const Series& base = s.name == "ours --perceptual" ? series[3] : idiff;
                     say(fmt::format("{:<28} {:9.3f}   {:12.1f}   {:9.3f}   {:9.3f}", s.name,
                                     s.medianSeconds(), mib(s.medianPeak()),

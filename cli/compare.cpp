@@ -85,6 +85,8 @@ namespace {
 
 /// The version of the JSON schema; raised whenever a key changes meaning or goes away.
 constexpr int kJsonVersion = 1;
+/// Rows per band when the pair is compared as it is read (about 4 MB per RGBA band at 3840 wide).
+constexpr int kBandRows = 64;
 
 /// Registers the flags of `compare` on `sub`, writing into `o`.
 void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
@@ -284,18 +286,18 @@ std::string verdictLine(const compare::CompareResult& r) {
     return fmt::format("{}: {}", status, r.reason);
 }
 
-nlohmann::json imageJson(const std::string& file, const Image& image, bool known) {
+nlohmann::json imageJson(const std::string& file, const compare::ImageHeader& image, bool known) {
     return {{"file", file},
-            {"width", image.width()},
-            {"height", image.height()},
-            {"channels", image.channelNames()},
+            {"width", image.width},
+            {"height", image.height},
+            {"channels", image.channels},
             {"provenanceKnown", known},
-            {"metadata", image.metadata()}};
+            {"metadata", image.metadata}};
 }
 
 nlohmann::json resultJson(const CompareOptions& o, const compare::CompareConfig& config,
-                          const compare::CompareResult& r, const Image& reference,
-                          const Image& test) {
+                          const compare::CompareResult& r, const compare::ImageHeader& reference,
+                          const compare::ImageHeader& test) {
     using namespace compare;
     nlohmann::json aovs = nlohmann::json::array();
     for (const ChannelTolerance& c : config.channels)
@@ -365,18 +367,52 @@ int runCompare(const CompareOptions& o) {
     outputs.addImage(o.diffMap);
     outputs.addImage(o.classMap);
 
-    // One after the other: OpenEXR already decodes each file on every core, and reading both at
-    // once would hold two files' decoding buffers at the same time.
-    const Image reference = readImage(o.reference, scenes::kMaxImageSide, "image");
-    const Image test = readImage(o.test, scenes::kMaxImageSide, "image");
-
-    compare::CompareResult result = compare::compare(reference, test, config);
-    if (!o.diffMap.empty())
-        outputs.stageImage(compare::makeDiffMap(reference, test, config, o.diffScale), o.diffMap);
-    if (!o.classMap.empty())
-        outputs.stageImage(compare::makeClassMap(reference, result), o.classMap);
+    compare::ImageHeader refHeader, testHeader;
+    compare::CompareResult result;
+    {
+        ImageReader refReader(o.reference, scenes::kMaxImageSide, "image");
+        ImageReader testReader(o.test, scenes::kMaxImageSide, "image");
+        const auto header = [](const ImageReader& r) {
+            return compare::ImageHeader{r.width(), r.height(), r.channelNames(), r.metadata()};
+        };
+        refHeader = header(refReader);
+        testHeader = header(testReader);
+        // Without the diagnosis, maps or the perceptual metric, no pixel is needed twice: the
+        // pair is compared in bands of rows as it is read, and neither image is held whole.
+        if (!compare::canDiagnose(refHeader.channels) && !o.perceptual && o.diffMap.empty() &&
+            o.classMap.empty()) {
+            compare::BandComparison bands(refHeader, testHeader, config);
+            Image refBand = refReader.makeBand(kBandRows),
+                  testBand = testReader.makeBand(kBandRows);
+            for (int y = 0; y < refHeader.height;) {
+                const int rows = refReader.readRows(y, refBand);
+                testReader.readRows(y, testBand);
+                bands.addRows(refBand, testBand, y, rows);
+                y += rows;
+            }
+            result = bands.finish();
+        }
+    }
+    if (result.width == 0) {
+        // One after the other: OpenEXR already decodes each file on every core, and reading
+        // both at once would hold two files' decoding buffers at the same time.
+        const Image reference = readImage(o.reference, scenes::kMaxImageSide, "image");
+        const Image test = readImage(o.test, scenes::kMaxImageSide, "image");
+        result = compare::compare(reference, test, config);
+        if (!o.diffMap.empty())
+            outputs.stageImage(compare::makeDiffMap(reference, test, config, o.diffScale),
+                               o.diffMap);
+        if (!o.classMap.empty())
+            outputs.stageImage(compare::makeClassMap(reference, result), o.classMap);
+    } else if (compare::wantsHints(result.metrics)) {
+        // Differing nearly everywhere: worth reading both whole once more for the hints.
+        result.hints =
+            compare::findHints(readImage(o.reference, scenes::kMaxImageSide, "image"),
+                               readImage(o.test, scenes::kMaxImageSide, "image"), config);
+    }
     if (!o.json.empty())
-        outputs.stageText(o.json, resultJson(o, config, result, reference, test).dump(2) + "\n");
+        outputs.stageText(o.json,
+                          resultJson(o, config, result, refHeader, testHeader).dump(2) + "\n");
     outputs.commit();
 
     if (o.json != "-") {

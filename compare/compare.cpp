@@ -251,48 +251,99 @@ std::vector<ArtifactClass> failingClasses(const CompareResult& result,
     return failing;
 }
 
-CompareResult compare(const Image& reference, const Image& test, const CompareConfig& config) {
+namespace {
+
+/// The checks both entry points make before any pixel: the config, the sizes, the asked
+/// channels, the metadata. Fills the result's size, space and provenance.
+void checkPair(const ImageHeader& reference, const ImageHeader& test, const CompareConfig& config,
+               CompareResult& result) {
     checkConfig(config);
     const std::string& refName = config.referenceName;
     const std::string& testName = config.testName;
-    if (reference.width() <= 0 || reference.height() <= 0)
-        throw Error(refName, "the image is empty");
-    if (reference.width() != test.width() || reference.height() != test.height())
-        throw Error(testName, fmt::format("the image is {}×{} but {} is {}×{}: sizes must match",
-                                          test.width(), test.height(), refName, reference.width(),
-                                          reference.height()));
+    if (reference.width <= 0 || reference.height <= 0) throw Error(refName, "the image is empty");
+    if (reference.width != test.width || reference.height != test.height)
+        throw Error(testName,
+                    fmt::format("the image is {}×{} but {} is {}×{}: sizes must match", test.width,
+                                test.height, refName, reference.width, reference.height));
     for (const ChannelTolerance& ch : config.channels)
         for (const auto& [image, name] : {std::pair{&reference, &refName}, {&test, &testName}})
-            if (!image->hasChannel(ch.name))
+            if (std::find(image->channels.begin(), image->channels.end(), ch.name) ==
+                image->channels.end())
                 throw Error(*name, fmt::format("the image has no channel '{}', which is asked "
                                                "for (it has {})",
-                                               ch.name, fmt::join(image->channelNames(), ", ")));
-
-    CompareResult result;
-    result.width = reference.width();
-    result.height = reference.height();
+                                               ch.name, fmt::join(image->channels, ", ")));
+    result.width = reference.width;
+    result.height = reference.height;
     result.space = config.space;
     result.provenance = detail::checkProvenance(reference, test, config, result.notes);
+}
 
+detail::MetricsInput metricsInput(const ImageHeader& reference, const CompareConfig& config,
+                                  bool keepState) {
     detail::MetricsInput in;
-    in.width = reference.width();
-    in.height = reference.height();
-    in.reference = detail::colourPlanes(reference, config.compareAlpha);
-    in.test = detail::colourPlanes(test, config.compareAlpha);
+    in.width = reference.width;
+    in.height = reference.height;
     in.encoder = detail::Encoder(config.space);
-    for (int c = 0; c < in.reference.count; ++c)
+    for (int c = 0; c < (config.compareAlpha ? 4 : 3); ++c)
         in.colourNames.emplace_back(Image::kColourChannels[c]);
     for (const ChannelTolerance& ch : config.channels)
-        in.aovs.push_back({ch.name, reference.channel(ch.name).data(), test.channel(ch.name).data(),
-                           ch.tolerance, ch.name == aov::kZ});
+        in.aovs.push_back({ch.name, nullptr, nullptr, ch.tolerance, ch.name == aov::kZ});
     in.failThreshold = config.failThreshold / 255.0;
     in.warnThreshold = config.warnThreshold / 255.0;
+    in.keepState = keepState;
     in.threads = config.threads;
-    const std::vector<std::string> missing = detail::missingDiagnosisAovs(reference);
-    in.keepState = missing.empty() || config.keepClassMap;
-    result.colourChannels = in.colourNames;
+    return in;
+}
 
-    detail::MetricsPass pass = detail::measure(in);
+/// The asked AOV channels of two images (or bands), planes filled in.
+std::vector<detail::ComparedAov> comparedAovs(const Image& reference, const Image& test,
+                                              const CompareConfig& config) {
+    std::vector<detail::ComparedAov> aovs;
+    for (const ChannelTolerance& ch : config.channels)
+        aovs.push_back({ch.name, reference.channel(ch.name).data(), test.channel(ch.name).data(),
+                        ch.tolerance, ch.name == aov::kZ});
+    return aovs;
+}
+
+/// Without the diagnosis: the class map's failing pixels are `other` (or `nonfinite`).
+std::vector<ArtifactClass> genericClassMap(const std::uint8_t* state, std::size_t pixels) {
+    std::vector<ArtifactClass> classMap(pixels);
+    for (std::size_t i = 0; i < pixels; ++i)
+        classMap[i] = state[i] & detail::kNonfinite ? ArtifactClass::Nonfinite
+                      : state[i] & detail::kFails   ? ArtifactClass::Other
+                                                    : ArtifactClass::None;
+    return classMap;
+}
+
+}  // namespace
+
+bool wantsHints(const Metrics& m) {
+    return double(m.pixelsOverFail) > kHintFailPercent / 100.0 * double(m.pixels);
+}
+
+ImageHeader headerOf(const Image& image) {
+    return {image.width(), image.height(), image.channelNames(), image.metadata()};
+}
+
+bool canDiagnose(const std::vector<std::string>& referenceChannels) {
+    return detail::missingDiagnosisAovs(referenceChannels).empty();
+}
+
+CompareResult compare(const Image& reference, const Image& test, const CompareConfig& config) {
+    const ImageHeader refHeader = headerOf(reference);
+    CompareResult result;
+    checkPair(refHeader, headerOf(test), config, result);
+
+    const std::vector<std::string> missing = detail::missingDiagnosisAovs(refHeader.channels);
+    detail::MetricsPass pass(
+        metricsInput(refHeader, config, missing.empty() || config.keepClassMap));
+    const detail::ColourPlanes refColour = detail::colourPlanes(reference, config.compareAlpha);
+    const detail::ColourPlanes testColour = detail::colourPlanes(test, config.compareAlpha);
+    const std::vector<detail::ComparedAov> aovs = comparedAovs(reference, test, config);
+    pass.addRows(refColour, testColour, aovs, 0, reference.height());
+    pass.finish();
+    result.colourChannels =
+        std::vector<std::string>(Image::kColourChannels, Image::kColourChannels + refColour.count);
     result.metrics = pass.metrics;
     result.channels = pass.channels;
 
@@ -302,23 +353,18 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
         d.reference = &reference;
         d.test = &test;
         d.config = &config;
-        d.referenceColour = in.reference;
-        d.testColour = in.test;
-        d.aovs = in.aovs;
+        d.referenceColour = refColour;
+        d.testColour = testColour;
+        d.aovs = aovs;
         d.state = pass.state.get();
         d.shadowAlpha = result.provenance.shadowAlpha;
         result.diagnosis = detail::diagnose(d, classMap);
     } else {
         if (missing.size() < 5)
             result.notes.push_back(fmt::format("{} has only some of the AOVs (no {}): no diagnosis",
-                                               refName, fmt::join(missing, ", ")));
-        if (config.keepClassMap) {
-            classMap.resize(reference.pixelCount());
-            for (std::size_t i = 0; i < classMap.size(); ++i)
-                classMap[i] = pass.state[i] & detail::kNonfinite ? ArtifactClass::Nonfinite
-                              : pass.state[i] & detail::kFails   ? ArtifactClass::Other
-                                                                 : ArtifactClass::None;
-        }
+                                               config.referenceName, fmt::join(missing, ", ")));
+        if (config.keepClassMap)
+            classMap = genericClassMap(pass.state.get(), reference.pixelCount());
     }
     pass.state.reset();
     if (config.keepClassMap) result.classMap = std::move(classMap);
@@ -326,13 +372,71 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
 
     if (config.perceptual)
         result.perceptual = detail::measurePerceptual(reference, test, config.threads);
-    if (double(result.metrics.pixelsOverFail) >
-        kHintFailPercent / 100.0 * double(result.metrics.pixels))
-        result.hints = detail::findHints(reference, test, config);
+    if (wantsHints(result.metrics)) result.hints = findHints(reference, test, config);
 
     detail::fillPercentiles(result.metrics, pass, config.threads);
     decideVerdict(result, config);
     return result;
+}
+
+struct BandComparison::Impl {
+    CompareConfig config;
+    CompareResult result;
+    detail::MetricsPass pass;
+    int nextRow = 0;
+
+    /// The pair checked before anything is allocated for it.
+    static CompareResult checked(const ImageHeader& reference, const ImageHeader& test,
+                                 const CompareConfig& c) {
+        CompareResult r;
+        checkPair(reference, test, c, r);
+        return r;
+    }
+
+    Impl(const ImageHeader& reference, const ImageHeader& test, const CompareConfig& c)
+        : config(c),
+          result(checked(reference, test, c)),
+          pass(metricsInput(reference, c, c.keepClassMap)) {
+        const std::vector<std::string> missing = detail::missingDiagnosisAovs(reference.channels);
+        if (missing.size() < 5)
+            result.notes.push_back(
+                fmt::format("{} has {} of the AOVs: compared in bands, without the diagnosis",
+                            c.referenceName, missing.empty() ? "all" : "only some"));
+    }
+};
+
+BandComparison::BandComparison(const ImageHeader& reference, const ImageHeader& test,
+                               const CompareConfig& config)
+    : m_impl(std::make_unique<Impl>(reference, test, config)) {}
+
+BandComparison::~BandComparison() = default;
+
+void BandComparison::addRows(const Image& reference, const Image& test, int y, int rows) {
+    Impl& m = *m_impl;
+    STENCILREF_CHECK_EQ(y, m.nextRow);
+    STENCILREF_CHECK(rows >= 0 && rows <= reference.height() && rows <= test.height());
+    m.pass.addRows(detail::colourPlanes(reference, m.config.compareAlpha),
+                   detail::colourPlanes(test, m.config.compareAlpha),
+                   comparedAovs(reference, test, m.config), y, rows);
+    m.nextRow += rows;
+}
+
+CompareResult BandComparison::finish() {
+    Impl& m = *m_impl;
+    STENCILREF_CHECK_EQ(m.nextRow, m.result.height);
+    m.pass.finish();
+    CompareResult& result = m.result;
+    result.colourChannels = std::vector<std::string>(
+        Image::kColourChannels, Image::kColourChannels + (m.config.compareAlpha ? 4 : 3));
+    result.metrics = m.pass.metrics;
+    result.channels = m.pass.channels;
+    if (m.config.keepClassMap)
+        result.classMap = genericClassMap(m.pass.state.get(),
+                                          std::size_t(result.width) * std::size_t(result.height));
+    m.pass.state.reset();
+    detail::fillPercentiles(result.metrics, m.pass, m.config.threads);
+    decideVerdict(result, m.config);
+    return std::move(result);
 }
 
 }  // namespace stencilref::compare

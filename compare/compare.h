@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -237,6 +238,19 @@ struct CompareResult {
     int exitCode() const { return status == Status::Fail ? 1 : 0; }
 };
 
+/// What the comparison checks of an image before its pixels.
+struct ImageHeader {
+    int width = 0, height = 0;
+    std::vector<std::string> channels;            ///< names, R, G, B, A first
+    std::map<std::string, std::string> metadata;  ///< the `stencilref:` keys
+};
+
+/// The header of `image`.
+ImageHeader headerOf(const Image& image);
+
+/// Whether a reference with these channels carries the AOVs the diagnosis needs.
+bool canDiagnose(const std::vector<std::string>& referenceChannels);
+
 /// Compares `test` against `reference`. The images must have the same size and every compared
 /// channel; their metadata must agree on the sampling (and on scene and shadow alpha unless
 /// `force`). Throws stencilref::Error naming the image (config's names) otherwise. "The images
@@ -248,6 +262,41 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
 /// `reflection_mismatch`, `missing_shadow` and `other` beyond the fail percentage by itself. In
 /// class order; empty without a diagnosis.
 std::vector<ArtifactClass> failingClasses(const CompareResult& result, const CompareConfig& config);
+
+/// The generic comparison of a pair fed in bands of rows, top to bottom, so that neither image is
+/// held whole: what compare() gives for a reference without the AOVs, less the hints and the
+/// perceptual metric, which need whole images (findHints gives the hints). The same bytes as
+/// compare() whatever the band height.
+class BandComparison {
+public:
+    /// Checks the pair as compare() does (size, asked channels, metadata). Throws
+    /// stencilref::Error naming the image.
+    BandComparison(const ImageHeader& reference, const ImageHeader& test,
+                   const CompareConfig& config);
+    ~BandComparison();
+    BandComparison(const BandComparison&) = delete;
+    BandComparison& operator=(const BandComparison&) = delete;
+
+    /// Compares the first `rows` rows of two bands that hold rows y, y + 1, ... of each image
+    /// (with the channels of their headers, as ImageReader::makeBand makes them).
+    void addRows(const Image& reference, const Image& test, int y, int rows);
+    /// The result, once every row was added.
+    CompareResult finish();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+/// Whether so many pixels fail (over 10 %) that a set-up mistake is likely: compare() then adds
+/// the hints; a BandComparison's user may call findHints.
+bool wantsHints(const Metrics& metrics);
+
+/// One line per set-up mistake that makes the test match the reference far better when
+/// corrected: flipped vertically, linear stored as sRGB or the reverse, half a pixel off,
+/// another field of view or aspect ratio. compare() adds them when over 10 % of pixels fail.
+std::vector<std::string> findHints(const Image& reference, const Image& test,
+                                   const CompareConfig& config);
 
 /// |reference − test| × scale as a heat map (black, red, yellow, white as the difference grows
 /// to 1), the largest over the compared colour channels, in the config's space; nonfinite pixels

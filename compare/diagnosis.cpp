@@ -302,10 +302,11 @@ private:
 
 }  // namespace
 
-std::vector<std::string> missingDiagnosisAovs(const Image& image) {
+std::vector<std::string> missingDiagnosisAovs(const std::vector<std::string>& channels) {
     std::vector<std::string> missing;
     for (const char* name : {aov::kMirror, aov::kObjectId, aov::kReceiver, aov::kShadow, aov::kZ})
-        if (!image.hasChannel(name)) missing.emplace_back(name);
+        if (std::find(channels.begin(), channels.end(), name) == channels.end())
+            missing.emplace_back(name);
     return missing;
 }
 

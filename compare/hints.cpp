@@ -128,6 +128,12 @@ Candidate bestScale(const Sampler& s, const Lookup& ref, bool horizontal) {
 
 }  // namespace
 
+}  // namespace stencilref::compare::detail
+
+namespace stencilref::compare {
+
+using namespace detail;
+
 std::vector<std::string> findHints(const Image& reference, const Image& test,
                                    const CompareConfig& config) {
     const Sampler s(reference, test, config);
@@ -183,4 +189,4 @@ std::vector<std::string> findHints(const Image& reference, const Image& test,
     return hints;
 }
 
-}  // namespace stencilref::compare::detail
+}  // namespace stencilref::compare

@@ -3,6 +3,7 @@
 // refused (the images are not comparable pixel by pixel); a different scene or shadow alpha is
 // refused unless forced; a different mirror depth is compared and reported.
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -32,6 +33,10 @@ struct Provenance {
     std::optional<float> alpha;  ///< its value; nullopt with alphaGiven for "none"
 };
 
+bool hasChannel(const ImageHeader& image, const std::string& name) {
+    return std::find(image.channels.begin(), image.channels.end(), name) != image.channels.end();
+}
+
 std::optional<long> parseInteger(const std::string& text) {
     long value = 0;
     const char* end = text.data() + text.size();
@@ -59,9 +64,9 @@ std::vector<std::string> split(const std::string& text, char separator) {
     }
 }
 
-Provenance readProvenance(const Image& image, const std::string& name) {
+Provenance readProvenance(const ImageHeader& image, const std::string& name) {
     Provenance p;
-    const auto& m = image.metadata();
+    const auto& m = image.metadata;
     for (const char* key : aov::kMetadataKeys)
         if (m.contains(key)) p.known = true;
     if (!p.known) return p;
@@ -120,7 +125,7 @@ Provenance readProvenance(const Image& image, const std::string& name) {
         if (*layers != "on" && *layers != "off")
             throw contradiction(
                 fmt::format("{} is '{}', neither 'on' nor 'off'", aov::kMetaLayers, *layers));
-        const bool channel = image.hasChannel(aov::kShadowLayers);
+        const bool channel = hasChannel(image, aov::kShadowLayers);
         if ((*layers == "on") != channel)
             throw contradiction(fmt::format("{} is '{}' but the image has {} {} channel",
                                             aov::kMetaLayers, *layers, channel ? "a" : "no",
@@ -130,8 +135,8 @@ Provenance readProvenance(const Image& image, const std::string& name) {
 }
 
 /// Every `virtual<id>.<c>` channel must come as R, G and B with a positive id.
-void checkVirtualChannels(const Image& image, const std::string& name) {
-    for (const std::string& channel : image.channelNames()) {
+void checkVirtualChannels(const ImageHeader& image, const std::string& name) {
+    for (const std::string& channel : image.channels) {
         if (!channel.starts_with("virtual")) continue;
         const std::size_t dot = channel.find('.');
         const auto id =
@@ -142,7 +147,7 @@ void checkVirtualChannels(const Image& image, const std::string& name) {
                                           "(virtual<id>.R/G/B with a positive mirror id)",
                                           channel));
         for (const char c : {'R', 'G', 'B'})
-            if (!image.hasChannel(aov::virtualChannel(int(*id), c)))
+            if (!hasChannel(image, aov::virtualChannel(int(*id), c)))
                 throw Error(name, fmt::format("channel '{}' is there but '{}' is not: a virtual "
                                               "image has R, G and B",
                                               channel, aov::virtualChannel(int(*id), c)));
@@ -162,7 +167,7 @@ std::string alphaText(const Provenance& p) {
 
 }  // namespace
 
-ProvenanceReport checkProvenance(const Image& reference, const Image& test,
+ProvenanceReport checkProvenance(const ImageHeader& reference, const ImageHeader& test,
                                  const CompareConfig& config, std::vector<std::string>& notes) {
     const std::string& refName = config.referenceName;
     const std::string& testName = config.testName;

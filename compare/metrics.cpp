@@ -8,13 +8,13 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "compare/detail/metrics.h"
+#include "core/error.h"
 
 namespace stencilref::compare::detail {
-
-namespace {
 
 struct MaxCandidate {
     double value = -1.0;  ///< below every |Δ|, so the first pixel sets it
@@ -44,14 +44,21 @@ struct RowPartial {
     std::vector<AovPartial> aovs;
 };
 
+namespace {
+
 /// The colour part of the pass over one row: four pixels at a time with the channels as planes,
 /// one pixel at a time (channels as lanes) where a group holds a nonfinite value or the row ends.
 /// Both paths apply the same transfer function lane by lane, so a pixel's error does not depend
 /// on which one measured it.
 class RowColour {
 public:
-    RowColour(const MetricsInput& in, RowPartial& row, float* error, std::uint8_t* state)
+    /// `reference` and `test` hold the band; `offset` is the image index of its first pixel.
+    RowColour(const MetricsInput& in, const ColourPlanes& reference, const ColourPlanes& test,
+              std::size_t offset, RowPartial& row, float* error, std::uint8_t* state)
         : m_in(in),
+          m_ref(reference),
+          m_tst(test),
+          m_offset(offset),
           m_row(row),
           m_error(error),
           m_state(state),
@@ -91,11 +98,11 @@ private:
     }
 
     bool group(std::size_t i, std::size_t begin) {
-        const int lanes = m_in.reference.count;
+        const int lanes = m_ref.count;
         simd::vfloat4 r[4], t[4];
         for (int c = 0; c < lanes; ++c) {
-            r[c].load(m_in.reference.lane[c] + i);
-            t[c].load(m_in.test.lane[c] + i);
+            r[c].load(m_ref.lane[c] + i);
+            t[c].load(m_tst.lane[c] + i);
             if (!simd::all(finiteLanes(r[c]) & finiteLanes(t[c]))) return false;
         }
         simd::vfloat4 d[4], e = simd::vfloat4::Zero();
@@ -115,8 +122,8 @@ private:
                 int lane = 0;
                 for (int c = 1; c < lanes; ++c)
                     if (d[c][l] > d[lane][l]) lane = c;
-                m_row.max = {double(e[l]), i + std::size_t(l), lane, encodePlane(r[lane], lane)[l],
-                             encodePlane(t[lane], lane)[l]};
+                m_row.max = {double(e[l]), m_offset + i + std::size_t(l), lane,
+                             encodePlane(r[lane], lane)[l], encodePlane(t[lane], lane)[l]};
             }
         }
         m_row.finite += 4;
@@ -124,9 +131,9 @@ private:
     }
 
     void pixel(std::size_t i, std::size_t begin) {
-        const int lanes = m_in.reference.count;
-        const simd::vfloat4 r = m_in.reference.load(i);
-        const simd::vfloat4 t = m_in.test.load(i);
+        const int lanes = m_ref.count;
+        const simd::vfloat4 r = m_ref.load(i);
+        const simd::vfloat4 t = m_tst.load(i);
         const simd::vbool4 finiteR = finiteLanes(r), finiteT = finiteLanes(t);
         bool finite = true;
         for (int c = 0; c < lanes; ++c) {
@@ -152,13 +159,16 @@ private:
             int lane = 0;
             for (int c = 1; c < lanes; ++c)
                 if (d[c] > d[lane]) lane = c;
-            m_row.max = {double(e), i, lane, m_in.encoder.encode(r)[lane],
+            m_row.max = {double(e), m_offset + i, lane, m_in.encoder.encode(r)[lane],
                          m_in.encoder.encode(t)[lane]};
         }
         m_state[i - begin] = std::uint8_t((e > m_fail ? kFails : 0) | (e > m_warn ? kWarns : 0));
     }
 
     const MetricsInput& m_in;
+    const ColourPlanes& m_ref;
+    const ColourPlanes& m_tst;
+    std::size_t m_offset;
     RowPartial& m_row;
     float* m_error;         ///< the row's first error
     std::uint8_t* m_state;  ///< the row's first state
@@ -169,52 +179,64 @@ private:
 
 }  // namespace
 
-MetricsPass measure(const MetricsInput& in) {
-    const std::size_t width = std::size_t(in.width);
-    const std::size_t pixels = width * std::size_t(in.height);
-    const int lanes = in.reference.count;
-    const std::size_t slots = std::size_t(lanes) + in.aovs.size();
-
-    MetricsPass out;
+MetricsPass::MetricsPass(MetricsInput input) : m_in(std::move(input)) {
+    const std::size_t pixels = std::size_t(m_in.width) * std::size_t(m_in.height);
     // Left uninitialised: the pass writes every element, each row on the thread that measures it.
-    if (in.keepState) out.state.reset(new std::uint8_t[pixels]);
-    std::vector<RowPartial> rows(std::size_t(in.height));
-    out.nonzeroErrors.resize(std::size_t(in.height));
+    if (m_in.keepState) state.reset(new std::uint8_t[pixels]);
+    m_rows.resize(std::size_t(m_in.height));
+    nonzeroErrors.resize(std::size_t(m_in.height));
+}
 
-    forEachRow(in.height, in.threads, [&](int y) {
-        RowPartial& row = rows[std::size_t(y)];
+MetricsPass::~MetricsPass() = default;
+
+void MetricsPass::addRows(const ColourPlanes& reference, const ColourPlanes& test,
+                          const std::vector<ComparedAov>& aovs, int y0, int count) {
+    const MetricsInput& in = m_in;
+    STENCILREF_CHECK_EQ(aovs.size(), in.aovs.size());
+    STENCILREF_CHECK(y0 >= 0 && y0 + count <= in.height);
+    const std::size_t width = std::size_t(in.width);
+    const int lanes = reference.count;
+    const std::size_t slots = std::size_t(lanes) + aovs.size();
+
+    forEachRow(count, in.threads, [&](int r) {
+        const int y = y0 + r;
+        RowPartial& row = m_rows[std::size_t(y)];
         row.nonfiniteRef.assign(slots, 0);
         row.nonfiniteTest.assign(slots, 0);
-        row.aovs.resize(in.aovs.size());
-        const std::size_t begin = std::size_t(y) * width;
+        row.aovs.resize(aovs.size());
+        const std::size_t begin = std::size_t(r) * width;    // in the band
+        const std::size_t offset = std::size_t(y0) * width;  // of the band in the image
         std::vector<std::uint8_t> local;
-        std::uint8_t* states = out.state.get() + (in.keepState ? begin : 0);
-        if (!in.keepState) {
+        std::uint8_t* states = nullptr;
+        if (in.keepState) {
+            states = state.get() + offset + begin;
+        } else {
             local.resize(width);
             states = local.data();
         }
         std::vector<float> errors(width);
-        RowColour(in, row, errors.data(), states).run(begin, begin + width);
+        RowColour(in, reference, test, offset, row, errors.data(), states)
+            .run(begin, begin + width);
         // Only the nonzero errors are kept for the percentiles: where the images agree (most
         // pixels, usually) they cost no memory.
         std::size_t nonzero = 0;
         for (const float e : errors) nonzero += e != 0.0f && !std::isnan(e);
-        std::vector<float>& kept = out.nonzeroErrors[std::size_t(y)];
+        std::vector<float>& kept = nonzeroErrors[std::size_t(y)];
         kept.reserve(nonzero);
         for (const float e : errors)
             if (e != 0.0f && !std::isnan(e)) kept.push_back(e);
         row.zeros = row.finite - nonzero;
 
         for (std::size_t i = begin; i < begin + width; ++i) {
-            std::uint8_t& state = states[i - begin];
-            for (std::size_t k = 0; k < in.aovs.size(); ++k) {
-                const ComparedAov& aov = in.aovs[k];
+            std::uint8_t& pixelState = states[i - begin];
+            for (std::size_t k = 0; k < aovs.size(); ++k) {
+                const ComparedAov& aov = aovs[k];
                 const float a = aov.reference[i], b = aov.test[i];
                 const bool badA = aovNonfinite(a, aov.depth), badB = aovNonfinite(b, aov.depth);
                 if (badA) ++row.nonfiniteRef[std::size_t(lanes) + k];
                 if (badB) ++row.nonfiniteTest[std::size_t(lanes) + k];
                 if (badA || badB) {
-                    state |= kNonfinite;
+                    pixelState |= kNonfinite;
                     continue;
                 }
                 const double diff = aovDifference(a, b);
@@ -223,20 +245,29 @@ MetricsPass measure(const MetricsInput& in) {
                     p.sumAbs += diff;
                     ++p.counted;
                 }
-                p.max.offer({diff, i, 0, a, b});
+                p.max.offer({diff, offset + i, 0, a, b});
                 if (diff > aov.tolerance) {
                     ++p.over;
-                    state |= kFails;
+                    pixelState |= kFails;
                 }
             }
-            if (state & kNonfinite) ++row.nonfinite;
-            if (state & kFailing) ++row.overFail;
-            if (state & (kFailing | kWarns)) ++row.overWarn;
+            if (pixelState & kNonfinite) ++row.nonfinite;
+            if (pixelState & kFailing) ++row.overFail;
+            if (pixelState & (kFailing | kWarns)) ++row.overWarn;
         }
     });
+}
+
+void MetricsPass::finish() {
+    const MetricsInput& in = m_in;
+    const std::size_t width = std::size_t(in.width);
+    const std::size_t pixels = width * std::size_t(in.height);
+    const int lanes = int(in.colourNames.size());
+    const std::size_t slots = std::size_t(lanes) + in.aovs.size();
+    const std::vector<RowPartial>& rows = m_rows;
 
     // Combine in row order.
-    Metrics& m = out.metrics;
+    Metrics& m = metrics;
     m.pixels = pixels;
     double sumAbs = 0.0, sumSq = 0.0;
     MaxCandidate max;
@@ -249,7 +280,7 @@ MetricsPass measure(const MetricsInput& in) {
         m.pixelsOverWarn += row.overWarn;
         m.pixelsOverFail += row.overFail;
         m.nonfinitePixels += row.nonfinite;
-        out.zeroErrors += row.zeros;
+        zeroErrors += row.zeros;
         max.offer(row.max);
         for (std::size_t s = 0; s < slots; ++s) {
             nfRef[s] += row.nonfiniteRef[s];
@@ -296,9 +327,9 @@ MetricsPass measure(const MetricsInput& in) {
             c.maxError.reference = aovs[k].max.reference;
             c.maxError.test = aovs[k].max.test;
         }
-        out.channels.push_back(c);
+        channels.push_back(c);
     }
-    return out;
+    m_rows.clear();
 }
 
 void fillPercentiles(Metrics& metrics, const MetricsPass& pass, int threads) {

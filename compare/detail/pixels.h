@@ -146,7 +146,7 @@ std::vector<VirtualImage> virtualImages(const Image& image);
 
 /// What the metadata of the pair said (compare/metadata.cpp). Throws stencilref::Error when one
 /// image's metadata contradicts itself, or the pair must be refused.
-ProvenanceReport checkProvenance(const Image& reference, const Image& test,
+ProvenanceReport checkProvenance(const ImageHeader& reference, const ImageHeader& test,
                                  const CompareConfig& config, std::vector<std::string>& notes);
 
 /// Inputs of the diagnosis pass (compare/diagnosis.cpp).
@@ -163,12 +163,8 @@ struct DiagnosisInput {
 /// Classifies every failing pixel. `classMap` receives the class of every pixel.
 Diagnosis diagnose(const DiagnosisInput& input, std::vector<ArtifactClass>& classMap);
 
-/// The names of the AOVs a reference needs for the diagnosis that `image` lacks.
-std::vector<std::string> missingDiagnosisAovs(const Image& image);
-
-/// One line per set-up correction that makes the test match far better (compare/hints.cpp).
-std::vector<std::string> findHints(const Image& reference, const Image& test,
-                                   const CompareConfig& config);
+/// The names of the AOVs a reference needs for the diagnosis that `channels` lacks.
+std::vector<std::string> missingDiagnosisAovs(const std::vector<std::string>& channels);
 
 /// Yee's metric through OpenImageIO (compare/perceptual.cpp).
 PerceptualResult measurePerceptual(const Image& reference, const Image& test, int threads);

@@ -147,6 +147,28 @@ TEST(CompareCli, ClassMapShowsFailingPixelsInTheirClassColour) {
     EXPECT_LT(linearToSrgb(m.at(0, 1, 6)), 0.5f);  // passing pixels are dimmed grey
 }
 
+TEST(CompareCli, ReadingInBandsGivesTheSameResultAsWholeImages) {
+    // Without AOVs and maps the pair is compared as it is read; asking for a map reads both
+    // whole. The figures must not depend on that.
+    Image ref(40, 300), test(40, 300);
+    for (std::size_t c = 0; c < 3; ++c)
+        for (std::size_t i = 0; i < ref.pixelCount(); ++i) {
+            ref.channel(c)[i] = float((i * 7 + c) % 101) / 100.0f;
+            test.channel(c)[i] = ref.channel(c)[i] + (i % 13 == 0 ? 0.03f : 0.0f);
+        }
+    const std::string a = save(ref, "bands_ref.exr"), b = save(test, "bands_test.exr");
+    const CliRun streamed = compareCli(a, b, "--json -");
+    const CliRun whole =
+        compareCli(a, b, "--json - --class-map " + quoted(scratch("bands_classes.png")));
+    ASSERT_EQ(streamed.status, 1) << streamed.out;
+    ASSERT_EQ(whole.status, 1) << whole.out;
+    const nlohmann::json js = nlohmann::json::parse(streamed.out);
+    const nlohmann::json jw = nlohmann::json::parse(whole.out);
+    EXPECT_EQ(js["metrics"], jw["metrics"]);
+    EXPECT_EQ(js["verdict"], jw["verdict"]);
+    EXPECT_EQ(js["metrics"]["pixelsOverFail"].get<int>(), 0 + (12000 + 12) / 13);
+}
+
 TEST(CompareCli, HelpListsEveryFlagWithItsDefault) {
     const CliRun r = testing::runCli("compare --help");
     EXPECT_EQ(r.status, 0);

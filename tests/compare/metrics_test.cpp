@@ -306,6 +306,57 @@ TEST(Metrics, SameBytesForOneAndFourThreads) {
     EXPECT_EQ(a.metrics.maxError.y, b.metrics.maxError.y);
 }
 
+TEST(Metrics, BandsGiveTheSameBytesAsTheWholeImage) {
+    // NaNs, AOV channels and differences of every size, fed in bands of 1, 7 and all rows.
+    std::mt19937 random(9);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    Image ref(53, 29), test(53, 29);
+    ref.addChannel(aov::kObjectId);
+    test.addChannel(aov::kObjectId);
+    for (std::size_t c = 0; c < 5; ++c)
+        for (std::size_t i = 0; i < ref.pixelCount(); ++i) {
+            ref.channel(c)[i] = c == 4 ? float(i % 3) : unit(random);
+            test.channel(c)[i] =
+                c == 4 ? float(i % 5 == 0) : ref.channel(c)[i] + 0.02f * unit(random);
+        }
+    test.at(1, 7, 3) = std::numeric_limits<float>::quiet_NaN();
+    CompareConfig config;
+    config.channels = {{aov::kObjectId, 0.5}};
+    config.keepClassMap = true;
+    const CompareResult whole = compare(ref, test, config);
+    const auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+    for (const int height : {1, 7, 29}) {
+        SCOPED_TRACE(height);
+        BandComparison bands(headerOf(ref), headerOf(test), config);
+        for (int y = 0; y < 29; y += height) {
+            const int rows = std::min(height, 29 - y);
+            Image rb(53, height), tb(53, height);
+            for (Image* b : {&rb, &tb}) b->addChannel(aov::kObjectId);
+            for (std::size_t c = 0; c < 5; ++c)
+                for (int r = 0; r < rows; ++r)
+                    for (int x = 0; x < 53; ++x) {
+                        rb.at(c, x, r) = ref.at(c, x, y + r);
+                        tb.at(c, x, r) = test.at(c, x, y + r);
+                    }
+            bands.addRows(rb, tb, y, rows);
+        }
+        const CompareResult r = bands.finish();
+        EXPECT_TRUE(same(r.metrics.meanError, whole.metrics.meanError));
+        EXPECT_TRUE(same(r.metrics.rmse, whole.metrics.rmse));
+        EXPECT_TRUE(same(r.metrics.p95, whole.metrics.p95));
+        EXPECT_EQ(r.metrics.pixelsOverFail, whole.metrics.pixelsOverFail);
+        EXPECT_EQ(r.metrics.pixelsOverWarn, whole.metrics.pixelsOverWarn);
+        EXPECT_EQ(r.metrics.nonfinitePixels, 1u);
+        EXPECT_EQ(r.metrics.maxError.x, whole.metrics.maxError.x);
+        EXPECT_EQ(r.metrics.maxError.y, whole.metrics.maxError.y);
+        EXPECT_EQ(r.channels[0].pixelsOverTolerance, whole.channels[0].pixelsOverTolerance);
+        EXPECT_EQ(r.channels[0].maxError.y, whole.channels[0].maxError.y);
+        EXPECT_EQ(r.classMap, whole.classMap);
+        EXPECT_EQ(r.status, whole.status);
+        EXPECT_EQ(r.reason, whole.reason);
+    }
+}
+
 TEST(Metrics, OnePixelWideImagesWork) {
     Image ref = srgbImage(1, 50, 0.4f, 0.4f, 0.4f);
     Image test = ref;
