@@ -153,7 +153,8 @@ TEST(CompareCli, ReadingInBandsGivesTheSameResultAsWholeImages) {
     Image ref(40, 300), test(40, 300);
     for (std::size_t c = 0; c < 3; ++c)
         for (std::size_t i = 0; i < ref.pixelCount(); ++i) {
-            ref.channel(c)[i] = float((i * 7 + c) % 101) / 100.0f;
+            // At most 100/110 + 0.03 < 1: no value is clamped by the sRGB comparison.
+            ref.channel(c)[i] = float((i * 7 + c) % 101) / 110.0f;
             test.channel(c)[i] = ref.channel(c)[i] + (i % 13 == 0 ? 0.03f : 0.0f);
         }
     const std::string a = save(ref, "bands_ref.exr"), b = save(test, "bands_test.exr");
