@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <new>
 #include <string_view>
@@ -317,6 +318,10 @@ ImageReader::ImageReader(const std::filesystem::path& path, int maxSide, const c
                            spec.depth, spec.nchannels));
     if (spec.width > maxSide || spec.height > maxSide)
         r.fail(fmt::format("{}×{} pixels, at most {} a side", spec.width, spec.height, maxSide));
+    // The rows are read by their file coordinates, y + row: the data window must not overflow.
+    if (spec.y > std::numeric_limits<int>::max() - spec.height)
+        r.fail(
+            fmt::format("data window starts at row {}, past the last row a file can have", spec.y));
 
     // Where each channel of the file goes: R, G, B, A keep slots 0..3; a grey file ("Y")
     // fills R, G and B; every other channel follows in byte-wise name order, which is the order

@@ -245,7 +245,8 @@ public:
         const std::string key = path.lexically_normal().string();
         if (auto it = m_textures.find(key); it != m_textures.end()) return it->second;
         r.uses(path);
-        // Decoding takes the file's R, G, B, A planes and then the texels: 28 bytes a pixel.
+        // Decoding takes one float plane per channel of the file (at least R, G, B, A) and then
+        // the RGB texels: 28 bytes a pixel for an RGBA file, 4 more per further channel.
         // (A file that cannot be read is loadTexture's to report.)
         std::error_code ec;
         if (std::filesystem::is_regular_file(path, ec)) {
@@ -255,8 +256,9 @@ public:
             } catch (const Error& e) {
                 r.fail(pointer, fmt::format("{}: {}", e.file(), e.message()));
             }
+            const std::uint64_t planes = std::uint64_t(std::max(header.channels, 4));
             r.reserve(std::uint64_t(std::max(header.width, 0)) *
-                          std::uint64_t(std::max(header.height, 0)) * 28u,
+                          std::uint64_t(std::max(header.height, 0)) * (4u * planes + 12u),
                       pointer, fmt::format("the {}×{} texture", header.width, header.height));
         }
         std::shared_ptr<const Texture> texture;
