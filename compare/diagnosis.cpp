@@ -274,11 +274,25 @@ private:
             d.missing = bit(ArtifactClass::DoubleBlend) | bit(ArtifactClass::MissingShadow);
             return d;
         }
+        // A lit receiver pixel darkened by two or more layers was blended more than once: the
+        // shadow's edge lies a pixel off, and the shadow stencil failed there too. With the
+        // stencil a pixel takes at most one layer, so this is double_blend, not false_shadow.
         const ArtifactClass darkening =
             receiver ? ArtifactClass::FalseShadow : ArtifactClass::ShadowOverhang;
         if (signal) {
-            if (k && wholeAtLeast(*k, 1)) d.cls = darkening;
+            if (receiver && k && wholeAtLeast(*k, 2)) {
+                d.cls = ArtifactClass::DoubleBlend;
+                d.k = int(std::round(*k));
+                d.fromLuminance = true;
+            } else if (k && wholeAtLeast(*k, 1)) {
+                d.cls = darkening;
+            }
             if (d.cls != ArtifactClass::None || !inMirror || !m_test.shadow) return d;
+        }
+        if (receiver && m_test.shadowLayers && darker && m_test.shadowLayers[i] >= 1.5f) {
+            d.cls = ArtifactClass::DoubleBlend;
+            d.k = int(std::lround(m_test.shadowLayers[i]));
+            return d;
         }
         if (m_test.shadow) {
             if (m_test.shadow[i] != 0.0f && darker) d.cls = darkening;

@@ -316,6 +316,17 @@ TEST(Diagnosis, ShadowWhereTheReferenceIsLitIsFalseShadow) {
     EXPECT_EQ(r.status, Status::Fail);
 }
 
+TEST(Diagnosis, TwoLayersWhereTheReferenceIsLitAreDoubleBlendNotFalseShadow) {
+    // A shadow's edge a pixel off and blended twice there: the shadow stencil failed, which
+    // one layer (false_shadow) cannot show. Lit in the reference at x 44..49, y 58..61.
+    const Frame f;
+    Image test = f.test(true);
+    fillColour(test, {44, 58, 49, 61}, scaled(Frame::kLit, 0.25f));  // (1 − α)² · lit
+    const CompareResult r = compare(f.ref, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::DoubleBlend, 24)) << counts(r);
+    EXPECT_EQ(r.diagnosis.doubleBlend.histogram, (std::map<int, std::size_t>{{2, 24}}));
+}
+
 TEST(Diagnosis, LitWhereTheReferenceIsInShadowIsMissingShadow) {
     const Frame f;
     Image test = f.test(true);
@@ -479,6 +490,18 @@ TEST(Diagnosis, WhereTheSignalIsWeakKComesFromTheTestsShadowLayers) {
     Image test = DarkFrame::make(true);
     const Rect twice = {4, 10, 9, 13};
     fillColour(test, twice, {0.0005f, 0.0005f, 0.0005f});
+    fill(test, aov::kShadowLayers, twice, 2);
+    const CompareResult r = compare(f.ref, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::DoubleBlend, 24)) << counts(r);
+    EXPECT_EQ(r.diagnosis.doubleBlend.fromShadowLayers, 24u);
+}
+
+TEST(Diagnosis, WhereTheSignalIsWeakTwoTestLayersOnALitPixelAreDoubleBlend) {
+    DarkFrame f;
+    Image test = DarkFrame::make(true);
+    const Rect twice = {4, 1, 9, 4};  // lit in the reference
+    fillColour(test, twice, {0.002f, 0.002f, 0.002f});
+    fill(test, aov::kShadow, twice, 1);
     fill(test, aov::kShadowLayers, twice, 2);
     const CompareResult r = compare(f.ref, test, {});
     EXPECT_TRUE(onlyClass(r, ArtifactClass::DoubleBlend, 24)) << counts(r);
