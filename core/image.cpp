@@ -1,6 +1,8 @@
 #include "core/image.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -21,6 +23,40 @@
 #include "core/error.h"
 
 namespace stencilref {
+
+namespace {
+
+/// The level of a clamped linear value, the slow way: what the table reproduces.
+unsigned char srgbLevel(float clamped) {
+    return static_cast<unsigned char>(std::lround(linearToSrgb(clamped) * 255.0f));
+}
+
+/// steps[k]: the smallest float in [0, 1] whose level is above k, found by bisection over the
+/// floats' bit patterns (which order non-negative floats as their values).
+std::array<float, 255> levelSteps() {
+    std::array<float, 255> steps{};
+    for (int k = 0; k < 255; ++k) {
+        std::uint32_t lo = 0, hi = std::bit_cast<std::uint32_t>(1.0f);  // level(hi) = 255 > k
+        while (lo < hi) {
+            const std::uint32_t mid = lo + (hi - lo) / 2;
+            if (srgbLevel(std::bit_cast<float>(mid)) > k)
+                hi = mid;
+            else
+                lo = mid + 1;
+        }
+        steps[std::size_t(k)] = std::bit_cast<float>(lo);
+    }
+    return steps;
+}
+
+}  // namespace
+
+unsigned char linearToSrgb8(float linear) {
+    static const std::array<float, 255> steps = levelSteps();
+    const float v = std::isnan(linear) ? 0.0f : std::clamp(linear, 0.0f, 1.0f);
+    return static_cast<unsigned char>(std::upper_bound(steps.begin(), steps.end(), v) -
+                                      steps.begin());
+}
 
 // ---------------------------------------------------------------------------------------------
 // Image
@@ -220,10 +256,8 @@ void writePng(const Image& image, OIIO::ImageOutput& out, const std::string& nam
         const std::size_t y1 = std::min(y0 + strip, std::size_t(image.height()));
         for (std::size_t c = 0; c < 3; ++c) {
             const std::span<const float> plane = image.channel(c);
-            for (std::size_t i = y0 * width, j = c; i < y1 * width; ++i, j += 3) {
-                const float v = std::isnan(plane[i]) ? 0.0f : std::clamp(plane[i], 0.0f, 1.0f);
-                bytes[j] = static_cast<unsigned char>(std::lround(linearToSrgb(v) * 255.0f));
-            }
+            for (std::size_t i = y0 * width, j = c; i < y1 * width; ++i, j += 3)
+                bytes[j] = linearToSrgb8(plane[i]);
         }
         if (!out.write_scanlines(int(y0), int(y1), 0, OIIO::TypeDesc::UINT8, bytes.data()))
             throw Error(file, "cannot write PNG: " + oiioError(&out));
@@ -298,6 +332,10 @@ struct ImageReader::Impl {
     std::vector<std::vector<std::size_t>> targets;  ///< file channel → Image channels
     std::map<std::string, std::string> metadata;
     bool decodeSrgb = false;
+    /// FLOAT, or UNKNOWN (the file's own) when every channel is float already: OpenImageIO then
+    /// decodes straight into the strip instead of into a buffer of its own, allocated (and
+    /// page-faulted) anew for every strip, and copied.
+    OIIO::TypeDesc readFormat = OIIO::TypeDesc::FLOAT;
     std::vector<float> interleaved;  ///< one strip of the file's channels
 
     [[noreturn]] void fail(const std::string& why) const {
@@ -349,6 +387,12 @@ ImageReader::ImageReader(const std::filesystem::path& path, int maxSide, const c
                                         r.channels.begin())};
     }
 
+    const bool allFloat =
+        spec.format == OIIO::TypeDesc::FLOAT &&
+        std::all_of(spec.channelformats.begin(), spec.channelformats.end(),
+                    [](const OIIO::TypeDesc& t) { return t == OIIO::TypeDesc::FLOAT; });
+    if (allFloat) r.readFormat = OIIO::TypeDesc::UNKNOWN;
+
     // 8- and 16-bit files (PNG textures) hold sRGB colour; float files (EXR) hold linear values.
     r.decodeSrgb =
         !spec.format.is_floating_point() && r.in->format_name() != std::string("openexr");
@@ -389,7 +433,7 @@ int ImageReader::readRows(int y, Image& band) {
         const std::size_t s1 = std::min(s0 + strip, std::size_t(rows));
         const int fileY = spec.y + y + int(s0);
         if (!r.in->read_scanlines(0, 0, fileY, fileY + int(s1 - s0), 0, 0, spec.nchannels,
-                                  OIIO::TypeDesc::FLOAT, r.interleaved.data()))
+                                  r.readFormat, r.interleaved.data()))
             r.fail(oiioError(r.in.get()));
         for (std::size_t c = 0; c < fileChannels; ++c) {
             for (const std::size_t target : r.targets[c]) {

@@ -154,5 +154,9 @@ private:
 float linearToSrgb(float linear);
 /// Inverse of linearToSrgb.
 float srgbToLinear(float srgb);
+/// The 8-bit sRGB level of a linear value as PNG files store it: clamped to [0, 1] (NaN as 0),
+/// encoded, rounded to nearest; exactly lround(linearToSrgb(v) · 255), by a table of the 255
+/// values where the level steps up.
+unsigned char linearToSrgb8(float linear);
 
 }  // namespace stencilref

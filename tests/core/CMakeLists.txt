@@ -4,4 +4,5 @@ stencilref_add_test(core
     image_test.cpp
     suggest_test.cpp
 )
-target_link_libraries(core_test PRIVATE stencilref::core)
+# OpenImageIO writes the half-float files that stencilref itself never writes.
+target_link_libraries(core_test PRIVATE stencilref::core OpenImageIO::OpenImageIO)

@@ -12,10 +12,12 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -299,6 +301,41 @@ TEST(Srgb, EncodeAndDecodeAreInverses) {
     }
 }
 
+TEST(Srgb, EightBitLevelsOfKnownValues) {
+    EXPECT_EQ(linearToSrgb8(0.0f), 0);
+    EXPECT_EQ(linearToSrgb8(1.0f), 255);
+    EXPECT_EQ(linearToSrgb8(0.5f), 188);       // 0.735356983 · 255 = 187.52
+    EXPECT_EQ(linearToSrgb8(0.0031308f), 10);  // 0.040449936 · 255 = 10.31
+    EXPECT_EQ(linearToSrgb8(-0.25f), 0);       // clamped
+    EXPECT_EQ(linearToSrgb8(7.0f), 255);       // clamped
+    EXPECT_EQ(linearToSrgb8(std::numeric_limits<float>::infinity()), 255);
+    EXPECT_EQ(linearToSrgb8(std::numeric_limits<float>::quiet_NaN()), 0);
+    for (int code = 0; code < 256; ++code)  // each level's own linear value gives the level
+        EXPECT_EQ(linearToSrgb8(srgbToLinear(float(code) / 255.0f)), code) << code;
+}
+
+TEST(Srgb, EightBitLevelsAreTheRoundedTransferFunctionForEveryFloatTried) {
+    // The table must agree with the formula it replaces: on every 257th float of [0, 1] (about
+    // 4 million) and on the four floats around every step between two levels.
+    const auto formula = [](float v) { return int(std::lround(linearToSrgb(v) * 255.0f)); };
+    const std::uint32_t one = std::bit_cast<std::uint32_t>(1.0f);
+    std::size_t mismatches = 0;
+    for (std::uint32_t bits = 0; bits <= one; bits += 257) {
+        const float v = std::bit_cast<float>(bits);
+        mismatches += linearToSrgb8(v) != formula(v);
+    }
+    EXPECT_EQ(mismatches, 0u);
+    for (int code = 1; code < 256; ++code) {
+        // The step lies between the two levels' midpoint in sRGB, decoded.
+        const float mid = srgbToLinear((float(code) - 0.5f) / 255.0f);
+        std::uint32_t bits = std::bit_cast<std::uint32_t>(mid);
+        for (std::uint32_t b = bits - 64; b <= bits + 64; ++b) {
+            const float v = std::bit_cast<float>(b);
+            EXPECT_EQ(linearToSrgb8(v), formula(v)) << v;
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // EXR
 
@@ -340,6 +377,30 @@ TEST_F(ImageFileTest, ExrRoundTripKeepsEveryValueBitExactly) {
             EXPECT_EQ(bits(actual[i]), bits(expected[i]))
                 << name << "[" << i << "] = " << actual[i] << ", expected " << expected[i];
     }
+}
+
+TEST_F(ImageFileTest, ExrWithHalfAndFloatChannelsIsReadAsFloat) {
+    // Files of other renderers: half colour beside a float AOV (stencilref writes float only,
+    // which is read without conversion; this one goes through OpenImageIO's conversion).
+    const fs::path path = dir() / "half.exr";
+    OIIO::ImageSpec spec(3, 2, 5, OIIO::TypeDesc::HALF);
+    spec.channelnames = {"R", "G", "B", "A", "Z"};
+    spec.channelformats = {OIIO::TypeDesc::HALF, OIIO::TypeDesc::HALF, OIIO::TypeDesc::HALF,
+                           OIIO::TypeDesc::HALF, OIIO::TypeDesc::FLOAT};
+    std::vector<float> pixels(3 * 2 * 5);
+    for (std::size_t i = 0; i < pixels.size(); ++i)
+        pixels[i] = float(i) * 0.125f + (i % 5 == 4 ? 1.0f / 3.0f : 0.0f);  // halves are exact
+    {
+        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path.string());
+        ASSERT_TRUE(out && out->open(path.string(), spec));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+        ASSERT_TRUE(out->close());
+    }
+    const Image back = readImage(path);
+    ASSERT_EQ(back.channelNames(), (std::vector<std::string>{"R", "G", "B", "A", "Z"}));
+    for (std::size_t p = 0; p < 6; ++p)
+        for (std::size_t c = 0; c < 5; ++c)
+            EXPECT_EQ(back.channel(c)[p], pixels[p * 5 + c]) << "pixel " << p << " channel " << c;
 }
 
 TEST_F(ImageFileTest, ExrRoundTripKeepsPixelPositions) {
