@@ -54,19 +54,42 @@ Image makeDiffMap(const Image& reference, const Image& test, const CompareConfig
     const SrgbLevels levels;
     const auto colours = heatColours(levels);
     const std::array<float, 3> magenta = {1.0f, 0.0f, 1.0f};
+    const auto paint = [&](std::size_t i, float difference) {
+        const double level = std::clamp(double(difference) * scale, 0.0, 1.0) * 255.0;
+        setColour(map, i, colours[std::size_t(std::lround(level))]);
+    };
     detail::forEachRow(reference.height(), config.threads, [&](int y) {
-        for (std::size_t i = std::size_t(y) * width; i < std::size_t(y + 1) * width; ++i) {
+        const std::size_t begin = std::size_t(y) * width, end = begin + width;
+        std::size_t i = begin;
+        // Four pixels at a time, channel by channel, as the metrics pass measures them: the
+        // same differences, so the map shows what the figures count.
+        for (; i + 4 <= end; i += 4) {
+            detail::simd::vfloat4 worst = detail::simd::vfloat4::Zero();
+            detail::simd::vbool4 finite(true);
+            for (int c = 0; c < ref.count; ++c) {
+                detail::simd::vfloat4 r, t;
+                r.load(ref.lane[c] + i);
+                t.load(tst.lane[c] + i);
+                finite = finite & detail::finiteLanes(r) & detail::finiteLanes(t);
+                worst = detail::simd::max(worst, detail::simd::abs(encoder.encodePlane(r, c) -
+                                                                   encoder.encodePlane(t, c)));
+            }
+            for (int l = 0; l < 4; ++l) {
+                if (finite[l])
+                    paint(i + std::size_t(l), worst[l]);
+                else
+                    setColour(map, i + std::size_t(l), magenta);
+            }
+        }
+        for (; i < end; ++i) {
             const detail::simd::vfloat4 r = ref.load(i), t = tst.load(i);
             bool finite = true;
             for (int c = 0; c < ref.count; ++c)
                 finite = finite && detail::finiteLanes(r)[c] && detail::finiteLanes(t)[c];
-            if (!finite) {
+            if (finite)
+                paint(i, detail::colourDistance(encoder.encode(r), encoder.encode(t), ref.count));
+            else
                 setColour(map, i, magenta);
-                continue;
-            }
-            const float d = detail::colourDistance(encoder.encode(r), encoder.encode(t), ref.count);
-            const double level = std::clamp(double(d) * scale, 0.0, 1.0) * 255.0;
-            setColour(map, i, colours[std::size_t(std::lround(level))]);
         }
     });
     return map;

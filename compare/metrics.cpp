@@ -94,7 +94,7 @@ private:
     }
 
     simd::vfloat4 encodePlane(const simd::vfloat4& v, int c) const {
-        return m_in.encoder.srgb() && c < 3 ? displaySrgb(v) : v;
+        return m_in.encoder.encodePlane(v, c);
     }
 
     bool group(std::size_t i, std::size_t begin) {

@@ -61,6 +61,11 @@ public:
         const simd::vbool4 colourLane(true, true, true, false);
         return simd::select(colourLane, displaySrgb(linear), linear);
     }
+    /// Four pixels' values of compared channel `c` (0..3 = R, G, B, A), encoded as encode()
+    /// encodes that channel.
+    simd::vfloat4 encodePlane(const simd::vfloat4& values, int c) const {
+        return m_srgb && c < 3 ? displaySrgb(values) : values;
+    }
     bool srgb() const { return m_srgb; }
 
 private:

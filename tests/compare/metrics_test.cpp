@@ -505,5 +505,30 @@ TEST(Refusals, MetadataThatContradictsItselfNamesTheFile) {
               "has R, G and B");
 }
 
+TEST(Maps, DiffMapColoursPixelsAlikeInGroupsOfFourAndInARowsRemainder) {
+    // 7 pixels a row: x 0..3 are one group of four, x 4..6 the remainder.
+    const Image ref = srgbImage(7, 2, 0.5f, 0.5f, 0.5f);
+    Image test = ref;
+    for (const int x : {1, 5}) setSrgb(test, x, 0, 0.5f, 0.5f + 17 * kStep, 0.5f);
+    for (const int x : {2, 6}) test.at(1, x, 1) = std::numeric_limits<float>::quiet_NaN();
+    // 17/255 × 5 = 1/3 of full scale: level 85 of the ramp, pure red.
+    const Image map = makeDiffMap(ref, test, {}, 5.0);
+    const auto level = [&](std::size_t c, int x, int y) {
+        return std::lround(linearToSrgb(map.at(c, x, y)) * 255.0f);
+    };
+    for (const int x : {1, 5}) {
+        EXPECT_EQ(level(0, x, 0), 255) << x;
+        EXPECT_EQ(level(1, x, 0), 0) << x;
+        EXPECT_EQ(level(2, x, 0), 0) << x;
+    }
+    for (const int x : {2, 6}) {  // nonfinite: magenta
+        EXPECT_EQ(level(0, x, 1), 255) << x;
+        EXPECT_EQ(level(1, x, 1), 0) << x;
+        EXPECT_EQ(level(2, x, 1), 255) << x;
+    }
+    for (const int x : {0, 3, 4})
+        for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(map.at(c, x, 0), 0.0f) << x;  // black
+}
+
 }  // namespace
 }  // namespace stencilref::compare
