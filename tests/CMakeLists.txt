@@ -14,12 +14,15 @@ function(stencilref_add_test module)
         list(APPEND properties TIMEOUT ${arg_TIMEOUT})
     endif()
     add_executable(${module}_test ${arg_UNPARSED_ARGUMENTS})
-    target_link_libraries(${module}_test PRIVATE GTest::gtest GTest::gtest_main stencilref::warnings)
+    target_link_libraries(${module}_test PRIVATE GTest::gtest GTest::gtest_main
+        nlohmann_json::nlohmann_json stencilref::warnings)
     target_include_directories(${module}_test PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_definitions(${module}_test PRIVATE
         STENCILREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         STENCILREF_TEST_OUTPUT_DIR="${STENCILREF_TEST_OUTPUT_DIR}"
         STENCILREF_CLI="$<TARGET_FILE:stencilref>")
+    # GoogleTest's and nlohmann-json's headers, parsed once per test executable.
+    target_precompile_headers(${module}_test PRIVATE <gtest/gtest.h> <nlohmann/json.hpp>)
     add_dependencies(${module}_test stencilref)
     gtest_discover_tests(${module}_test
         PROPERTIES ${properties}

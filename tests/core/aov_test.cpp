@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -129,7 +130,7 @@ TEST(Metadata, CommonKeysHaveOneSpellingWhoeverWritesThem) {
 /// The rows of the Markdown table under `heading` in docs/aov.md, as cells without the
 /// surrounding spaces (header and separator rows dropped).
 std::vector<std::vector<std::string>> docTable(const std::string& heading) {
-    std::ifstream in(std::string(STENCILREF_SOURCE_DIR) + "/docs/aov.md");
+    std::ifstream in(std::filesystem::path(STENCILREF_SOURCE_DIR) / "docs" / "aov.md");
     EXPECT_TRUE(in) << "docs/aov.md";
     std::vector<std::vector<std::string>> rows;
     std::string line;

@@ -1,5 +1,6 @@
 // raster/bench.h: timed frames name every pass in order and draw what Rasterizer draws.
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,7 @@ namespace {
 /// The demo scene (ground receiver, mirror, crate), small.
 scenes::Scene smallDemo() {
     scenes::Scene scene =
-        scenes::loadScene(std::string(STENCILREF_SOURCE_DIR) + "/scenes/demo.json");
+        scenes::loadScene(std::filesystem::path(STENCILREF_SOURCE_DIR) / "scenes" / "demo.json");
     scene.camera.width = 80;
     scene.camera.height = 60;
     return scene;
