@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include <fmt/format.h>
@@ -34,6 +35,18 @@ private:
     std::string m_location;
     std::string m_message;
 };
+
+/// `text` with its control characters escaped (`\n`, `\t`, `\r`, else `\xNN`), so that what came
+/// from the input (a name, a path, an argument) cannot break a message's one line or forge
+/// another. Error::what() is escaped so; so is every other text the CLI prints as an error.
+std::string escapeControlCharacters(std::string_view text);
+
+/// The shortest text that reads back as exactly `x` (std::to_chars), with the exponent as JSON
+/// and C++ literals write it: `179.999999`, `1e-7`, `1e6`, `0.1`, `nan`, `inf`. Messages show
+/// numbers so, never at a fixed precision that may round a value the user wrote (179.999999 is
+/// not "180"). The float overload gives the shortest text of the float itself.
+std::string formatNumber(double x);
+std::string formatNumber(float x);
 
 namespace detail {
 [[noreturn]] void checkFailed(const char* file, int line, const std::string& what);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -159,6 +161,40 @@ TEST(Error, WhatEscapesControlCharactersSoAnErrorIsOneLine) {
               "\\x01\\x7f\\r");
     EXPECT_EQ(error.message(), "object \"a\nstencilref: error: forged\" \x01\x7f\r");
     EXPECT_EQ(std::string(Error("", "", "UTF-8 stays: é ×").what()), "UTF-8 stays: é ×");
+}
+
+TEST(Error, EscapingIsIdempotentSoAnEscapedWhatPrintsAsItIs) {
+    const std::string once = escapeControlCharacters("a\nb\x1b[2K\r\t\x7f");
+    EXPECT_EQ(once, "a\\nb\\x1b[2K\\r\\t\\x7f");
+    EXPECT_EQ(escapeControlCharacters(once), once);
+}
+
+TEST(FormatNumber, IsTheShortestTextThatReadsBackAsTheSameNumber) {
+    // The values of the issue: none is rounded, as "{:g}" rounds 179.999999 to "180".
+    EXPECT_EQ(formatNumber(179.999999), "179.999999");
+    EXPECT_EQ(formatNumber(1e-7), "1e-7");
+    EXPECT_EQ(formatNumber(1.0000001), "1.0000001");
+    EXPECT_EQ(fmt::format("{:g}", 179.999999), "180");  // what the messages printed before
+    // Bounds as the docs write them; fixed notation where it is no longer.
+    EXPECT_EQ(formatNumber(1e6), "1e6");
+    EXPECT_EQ(formatNumber(1e-9), "1e-9");
+    EXPECT_EQ(formatNumber(100.0), "100");
+    EXPECT_EQ(formatNumber(0.1), "0.1");
+    EXPECT_EQ(formatNumber(0.0), "0");
+    EXPECT_EQ(formatNumber(-2.5e-300), "-2.5e-300");
+    EXPECT_EQ(formatNumber(1.5e300), "1.5e300");
+    // A float is shown as the float it is: 179.999999 held in single precision is 180.
+    EXPECT_EQ(formatNumber(180.0f), "180");
+    EXPECT_EQ(formatNumber(179.99998f), "179.99998");
+    EXPECT_EQ(formatNumber(0.05f), "0.05");
+    EXPECT_EQ(formatNumber(5e9f), "5e9");
+    // Every text reads back exactly: doubles by strtod, floats by strtof.
+    for (const double x : {1.0 / 3.0, 2.0 / 3.0 * 1e-200, 123456789.123, 6.02214076e23,
+                           std::numeric_limits<double>::min(), std::numeric_limits<double>::max(),
+                           std::numeric_limits<double>::denorm_min()}) {
+        EXPECT_EQ(std::strtod(formatNumber(x).c_str(), nullptr), x) << formatNumber(x);
+        EXPECT_EQ(std::strtof(formatNumber(float(x)).c_str(), nullptr), float(x));
+    }
 }
 
 TEST(Error, WhatLeavesOutEmptyParts) {
