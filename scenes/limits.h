@@ -61,8 +61,13 @@ private:
     std::uint64_t m_reserved = 0;
 };
 
-/// "1.5 GiB", "12.0 MiB", "2.5 KiB", "640 bytes": a size for messages.
+/// "1.5 GiB", "12.0 MiB", "2.5 KiB", "640 bytes": an estimated size for messages.
 std::string formatBytes(std::uint64_t bytes);
+
+/// A limit for messages, exactly: "8 GiB", "40 KiB" where a binary unit divides it (as
+/// `--memory-limit 8G` wrote it), else "1132863 bytes (1.1 MiB)". Never rounded, so that a
+/// message does not show a limit other than the one given.
+std::string formatLimitBytes(std::uint64_t bytes);
 
 /// Throws stencilref::Error when a frame of width × height pixels, whose planes and buffers
 /// take `bytesPerPixel`, would exceed `memoryLimit`; the message gives `what`, the estimate

@@ -143,8 +143,8 @@ std::optional<ObjProblem> checkObjText(std::string_view text) {
                 }
                 // The scene file's bound on coordinates holds for mesh files too.
                 if (std::abs(*value) > kMaxCoordinate) {
-                    fail(fmt::format("coordinate '{}' is beyond the limit of magnitude {:g}",
-                                     tokens[i], kMaxCoordinate));
+                    fail(fmt::format("coordinate '{}' is beyond the limit of magnitude {}",
+                                     tokens[i], formatNumber(kMaxCoordinate)));
                     return;
                 }
             }

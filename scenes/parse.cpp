@@ -27,40 +27,78 @@ using nlohmann::json;
 
 // Bounds on "absurd" values: far beyond any sensible scene, well inside float range.
 
-/// A short rendering of a JSON value for messages: at most 60 characters, and never the dump
-/// of a whole large array or object (only their first few values are rendered).
-std::string shown(const json& value) {
-    constexpr std::size_t kShownValues = 8;
-    std::string s;
-    if (value.is_structured() && value.size() > kShownValues) {
-        json head = value.is_array() ? json::array() : json::object();
-        std::size_t n = 0;
-        for (auto it = value.begin(); it != value.end() && n < kShownValues; ++it, ++n) {
-            if (value.is_array())
-                head.push_back(*it);
-            else
-                head[it.key()] = *it;
-        }
-        s = head.dump();
-        s.insert(s.size() - 1, ",...");
-    } else {
-        s = value.dump();
-    }
-    if (s.size() > 60) s = s.substr(0, 57) + "...";
-    return s;
-}
-
 std::string escapePointerToken(const std::string& key) {
     std::string escaped;
     for (char c : key) escaped += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
     return escaped;
 }
 
+/// pointer + "/" + key, with key escaped as RFC 6901 requires ("~" → "~0", "/" → "~1").
+std::string at(const std::string& pointer, const std::string& key) {
+    return pointer + "/" + escapePointerToken(key);
+}
+std::string at(const std::string& pointer, std::size_t index) {
+    return pointer + "/" + std::to_string(index);
+}
+
+/// The text of every floating-point number of the file as it was written ("1e-7", "179.999999",
+/// "2.50"), by its JSON pointer: messages quote what the user wrote, not a rendering of the
+/// double it became.
+using WrittenNumbers = std::map<std::string, std::string>;
+
+constexpr std::size_t kShownValues = 8;  ///< of an array or object, the rest is "..."
+constexpr std::size_t kShownChars = 60;
+
+/// Appends `value` (at `pointer`) as JSON, its floating-point numbers as written, stopping soon
+/// after `out` holds kShownChars: never the dump of a whole large array or object.
+void appendShown(const json& value, const std::string& pointer, const WrittenNumbers* written,
+                 std::string& out) {
+    if (out.size() > kShownChars) return;
+    if (value.is_number_float()) {
+        const auto it = written ? written->find(pointer) : WrittenNumbers::const_iterator();
+        out += written && it != written->end() ? it->second : formatNumber(value.get<double>());
+    } else if (value.is_structured()) {
+        out += value.is_array() ? '[' : '{';
+        std::size_t n = 0;
+        for (auto it = value.begin(); it != value.end() && out.size() <= kShownChars; ++it, ++n) {
+            if (n > 0) out += ',';
+            if (n == kShownValues) {
+                out += "...";
+                break;
+            }
+            if (value.is_array()) {
+                appendShown(*it, at(pointer, n), written, out);
+            } else {
+                out += json(it.key()).dump() + ":";
+                appendShown(*it, at(pointer, it.key()), written, out);
+            }
+        }
+        out += value.is_array() ? ']' : '}';
+    } else {
+        out += value.dump();  // integers are exact; strings escaped as JSON
+    }
+}
+
+/// A short rendering of a JSON value for messages: at most kShownChars characters, its numbers
+/// as the file wrote them where `written` knows them.
+std::string showValue(const json& value, const std::string& pointer = {},
+                      const WrittenNumbers* written = nullptr) {
+    std::string s;
+    appendShown(value, pointer, written, s);
+    if (s.size() > kShownChars) s = s.substr(0, kShownChars - 3) + "...";
+    return s;
+}
+
 /// Reads values out of the document, carrying the file name for errors.
 class Reader {
 public:
-    Reader(std::string file, std::uint64_t memoryLimit)
-        : m_file(std::move(file)), m_budget(memoryLimit) {}
+    Reader(std::string file, std::uint64_t memoryLimit, WrittenNumbers written)
+        : m_file(std::move(file)), m_budget(memoryLimit), m_written(std::move(written)) {}
+
+    /// `value`, found at `pointer`, shortly for a message, its numbers as the file wrote them.
+    std::string shown(const json& value, const std::string& pointer) const {
+        return showValue(value, pointer, &m_written);
+    }
 
     /// Reserves the estimated memory of what is about to be built (MemoryBudget::reserve).
     void reserve(std::uint64_t bytes, const std::string& pointer, const std::string& what) const {
@@ -75,7 +113,8 @@ public:
     void object(const json& value, const std::string& pointer,
                 const std::vector<std::string>& allowed, const std::string& what) const {
         if (!value.is_object())
-            fail(pointer, fmt::format("expected {} (a JSON object), got {}", what, shown(value)));
+            fail(pointer,
+                 fmt::format("expected {} (a JSON object), got {}", what, shown(value, pointer)));
         for (const auto& [key, unused] : value.items()) {
             if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
             fail(pointer + "/" + escapePointerToken(key),
@@ -87,10 +126,10 @@ public:
     double number(const json& value, const std::string& pointer, double lo, double hi,
                   const std::string& expected) const {
         if (!value.is_number())
-            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value)));
+            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
         const double x = value.get<double>();
         if (!std::isfinite(x) || x < lo || x > hi)
-            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value)));
+            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
         return x;
     }
 
@@ -99,23 +138,24 @@ public:
         if (!value.is_number_integer()) {
             // 4.0 is an integer written as a float: accept it, reject 4.5.
             if (!value.is_number_float() || value.get<double>() != std::floor(value.get<double>()))
-                fail(pointer, fmt::format("expected {}, got {}", expected, shown(value)));
+                fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
         }
         const double x = value.get<double>();
         if (!(x >= lo && x <= hi))
-            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value)));
+            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
         return int(x);
     }
 
     bool boolean(const json& value, const std::string& pointer) const {
         if (!value.is_boolean())
-            fail(pointer, fmt::format("expected true or false, got {}", shown(value)));
+            fail(pointer, fmt::format("expected true or false, got {}", shown(value, pointer)));
         return value.get<bool>();
     }
 
     std::string string(const json& value, const std::string& pointer) const {
         if (!value.is_string() || value.get<std::string>().empty())
-            fail(pointer, fmt::format("expected a non-empty string, got {}", shown(value)));
+            fail(pointer,
+                 fmt::format("expected a non-empty string, got {}", shown(value, pointer)));
         return value.get<std::string>();
     }
 
@@ -125,13 +165,14 @@ public:
                                 bool nonZero = false) const {
         const std::string full = fmt::format("expected {} {}", n, expected);
         if (!value.is_array() || value.size() != n)
-            fail(pointer, fmt::format("{}, got {}", full, shown(value)));
+            fail(pointer, fmt::format("{}, got {}", full, shown(value, pointer)));
         std::vector<double> out;
         for (const json& e : value) {
-            if (!e.is_number()) fail(pointer, fmt::format("{}, got {}", full, shown(value)));
+            if (!e.is_number())
+                fail(pointer, fmt::format("{}, got {}", full, shown(value, pointer)));
             const double x = e.get<double>();
             if (!std::isfinite(x) || x < lo || x > hi || (nonZero && x == 0.0))
-                fail(pointer, fmt::format("{}, got {}", full, shown(value)));
+                fail(pointer, fmt::format("{}, got {}", full, shown(value, pointer)));
             out.push_back(x);
         }
         return out;
@@ -145,19 +186,20 @@ public:
 
     glm::vec3 point(const json& value, const std::string& pointer) const {
         return vec3(value, pointer, -kMaxCoordinate, kMaxCoordinate,
-                    fmt::format("numbers of magnitude at most {:g}", kMaxCoordinate));
+                    "numbers of magnitude at most " + formatNumber(kMaxCoordinate));
     }
 
     glm::vec3 colour(const json& value, const std::string& pointer) const {
-        return vec3(value, pointer, 0.0, kMaxColour,
-                    fmt::format("non-negative numbers at most {:g} (linear RGB)", kMaxColour));
+        return vec3(
+            value, pointer, 0.0, kMaxColour,
+            fmt::format("non-negative numbers at most {} (linear RGB)", formatNumber(kMaxColour)));
     }
 
     std::string enumeration(const json& value, const std::string& pointer,
                             const std::vector<std::string>& valid, const std::string& what) const {
         if (!value.is_string())
-            fail(pointer,
-                 fmt::format("expected a {} ({}), got {}", what, quotedList(valid), shown(value)));
+            fail(pointer, fmt::format("expected a {} ({}), got {}", what, quotedList(valid),
+                                      shown(value, pointer)));
         const std::string s = value.get<std::string>();
         if (std::find(valid.begin(), valid.end(), s) == valid.end())
             fail(pointer, fmt::format("unknown {} \"{}\" (valid: {})", what, s, quotedList(valid)));
@@ -174,15 +216,8 @@ private:
     std::string m_file;
     mutable MemoryBudget m_budget;  ///< what the scene read so far takes
     mutable std::vector<std::filesystem::path> m_files;
+    WrittenNumbers m_written;
 };
-
-/// pointer + "/" + key, with key escaped as RFC 6901 requires ("~" → "~0", "/" → "~1").
-std::string at(const std::string& pointer, const std::string& key) {
-    return pointer + "/" + escapePointerToken(key);
-}
-std::string at(const std::string& pointer, std::size_t index) {
-    return pointer + "/" + std::to_string(index);
-}
 
 Camera readCamera(const Reader& r, const json& j) {
     const std::string p = "/camera";
@@ -194,25 +229,50 @@ Camera readCamera(const Reader& r, const json& j) {
     c.eye = r.point(j["eye"], at(p, "eye"));
     c.target = r.point(j["target"], at(p, "target"));
     if (j.contains("up")) c.up = r.point(j["up"], at(p, "up"));
-    if (j.contains("fov_y_deg"))
-        c.fovYDeg = float(r.number(j["fov_y_deg"], at(p, "fov_y_deg"), 1e-6, 180.0 - 1e-6,
-                                   "a number of degrees in (0, 180)"));
-    if (j.contains("near"))
-        c.nearClip =
-            float(r.number(j["near"], at(p, "near"), 1e-9, kMaxCoordinate, "a positive number"));
-    if (j.contains("far"))
-        c.farClip = float(r.number(j["far"], at(p, "far"), 1e-9, 1e9, "a positive number"));
+    // The renderers hold the camera in single precision: a value that rounds to a refused one
+    // there is refused too, saying so, and every message quotes the numbers as written.
+    if (j.contains("fov_y_deg")) {
+        const std::string q = at(p, "fov_y_deg");
+        const std::string expected = "a number of degrees in [1e-6, 180)";
+        const double fov = r.number(j["fov_y_deg"], q, 1e-6, 180.0, expected);
+        c.fovYDeg = float(fov);
+        if (!(c.fovYDeg < 180.0f))
+            r.fail(q, fmt::format("expected {}, got {}{}", expected, r.shown(j["fov_y_deg"], q),
+                                  fov < 180.0 ? ", which is 180 in single precision" : ""));
+    }
+    double nearValue = c.nearClip, farValue = c.farClip;
+    if (j.contains("near")) {
+        nearValue = r.number(j["near"], at(p, "near"), 1e-9, kMaxCoordinate,
+                             fmt::format("a number in [1e-9, {}]", formatNumber(kMaxCoordinate)));
+        c.nearClip = float(nearValue);
+    }
+    if (j.contains("far")) {
+        farValue = r.number(j["far"], at(p, "far"), 1e-9, 1e9, "a number in [1e-9, 1e9]");
+        c.farClip = float(farValue);
+    }
     if (j.contains("width")) c.width = r.integer(j["width"], at(p, "width"), 1, kMaxImageSide);
     if (j.contains("height")) c.height = r.integer(j["height"], at(p, "height"), 1, kMaxImageSide);
-    if (!(c.farClip > c.nearClip))
-        r.fail(at(p, "far"), fmt::format("expected a number greater than near ({}), got {}",
-                                         c.nearClip, c.farClip));
+    if (!(c.farClip > c.nearClip)) {
+        // Two numbers that differ as written but not in single precision: said so.
+        const bool rounded = farValue > nearValue;
+        if (!j.contains("far"))
+            r.fail(at(p, "near"),
+                   fmt::format("expected a number less than far (the default {}), got {}{}",
+                               formatNumber(c.farClip), r.shown(j["near"], at(p, "near")),
+                               rounded ? ", the same number as far in single precision" : ""));
+        r.fail(at(p, "far"),
+               fmt::format("expected a number greater than near ({}), got {}{}",
+                           j.contains("near") ? r.shown(j["near"], at(p, "near"))
+                                              : "the default " + formatNumber(c.nearClip),
+                           r.shown(j["far"], at(p, "far")),
+                           rounded ? ", the same number as near in single precision" : ""));
+    }
     return c;
 }
 
 Light readLight(const Reader& r, const json& j, const std::string& p) {
     if (!j.is_object())
-        r.fail(p, fmt::format("expected a light (a JSON object), got {}", shown(j)));
+        r.fail(p, fmt::format("expected a light (a JSON object), got {}", r.shown(j, p)));
     if (!j.contains("type")) r.fail(p, "a light needs a \"type\" (\"point\" or \"directional\")");
     Light l;
     const std::string type =
@@ -229,8 +289,8 @@ Light readLight(const Reader& r, const json& j, const std::string& p) {
         l.type = LightType::Directional;
         const glm::vec3 d = r.point(j["direction"], at(p, "direction"));
         if (!(glm::length(d) > 1e-6f))
-            r.fail(at(p, "direction"),
-                   fmt::format("expected a non-zero vector, got {}", shown(j["direction"])));
+            r.fail(at(p, "direction"), fmt::format("expected a vector longer than 1e-6, got {}",
+                                                   r.shown(j["direction"], at(p, "direction"))));
         l.direction = glm::normalize(d);
     }
     if (j.contains("color")) l.color = r.colour(j["color"], at(p, "color"));
@@ -306,9 +366,8 @@ void checkMagnitude(const Reader& r, const Mesh& mesh, const std::string& pointe
     for (const glm::vec3& v : mesh.positions)
         largest = std::max({largest, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
     if (!(largest <= float(kMaxCoordinate)))
-        r.fail(pointer, fmt::format("{} reach a coordinate of magnitude {:g}; at most {:g} is "
-                                    "allowed",
-                                    what, double(largest), kMaxCoordinate));
+        r.fail(pointer, fmt::format("{} reach a coordinate of magnitude {}; at most {} is allowed",
+                                    what, formatNumber(largest), formatNumber(kMaxCoordinate)));
 }
 
 /// Reserves a mesh of `vertices` and `triangles` about to be built: twice, as the object-space
@@ -323,14 +382,15 @@ void reserveMesh(const Reader& r, const std::string& pointer, const char* what,
 /// that every mesh of the scene is checked and reserved before the first is built.
 std::function<Mesh()> readMesh(const Reader& r, const json& j, const std::string& p,
                                const std::filesystem::path& base) {
-    if (!j.is_object()) r.fail(p, fmt::format("expected a mesh (a JSON object), got {}", shown(j)));
+    if (!j.is_object())
+        r.fail(p, fmt::format("expected a mesh (a JSON object), got {}", r.shown(j, p)));
     if (!j.contains("type"))
         r.fail(p,
                "a mesh needs a \"type\" (\"box\", \"quad\", \"grid\", \"sphere\", \"teapot\" or "
                "\"obj\")");
     const std::string type = r.enumeration(
         j["type"], at(p, "type"), {"box", "quad", "grid", "sphere", "teapot", "obj"}, "mesh type");
-    const std::string sizeText = fmt::format("positive numbers at most {:g}", kMaxCoordinate);
+    const std::string sizeText = "positive numbers at most " + formatNumber(kMaxCoordinate);
     auto size2 = [&](const json& v, const std::string& q) {
         const auto s = r.numbers(v, q, 2, 0.0, kMaxCoordinate, sizeText, true);
         return glm::vec2(float(s[0]), float(s[1]));
@@ -356,7 +416,7 @@ std::function<Mesh()> readMesh(const Reader& r, const json& j, const std::string
             const std::string q = at(p, "divisions");
             if (!d.is_array() || d.size() != 2)
                 r.fail(q, fmt::format("expected 2 integers in 1..{}, got {}", kMaxDivisions,
-                                      shown(d)));
+                                      r.shown(d, q)));
             divisions = {r.integer(d[0], q + "/0", 1, kMaxDivisions),
                          r.integer(d[1], q + "/1", 1, kMaxDivisions)};
         }
@@ -372,7 +432,9 @@ std::function<Mesh()> readMesh(const Reader& r, const json& j, const std::string
         float radius = 1.0f;
         int segments = 32;
         if (j.contains("radius"))
-            radius = float(r.number(j["radius"], at(p, "radius"), 1e-9, kMaxCoordinate, sizeText));
+            radius = float(
+                r.number(j["radius"], at(p, "radius"), 1e-9, kMaxCoordinate,
+                         fmt::format("a number in [1e-9, {}]", formatNumber(kMaxCoordinate))));
         if (j.contains("segments"))
             segments = r.integer(j["segments"], at(p, "segments"), 3, kMaxDivisions);
         const auto s = std::uint64_t(segments);
@@ -406,12 +468,12 @@ Transform readTransform(const Reader& r, const json& j, const std::string& p) {
     if (j.contains("scale")) {
         t.scale =
             r.vec3(j["scale"], at(p, "scale"), -kMaxCoordinate, kMaxCoordinate,
-                   fmt::format("non-zero numbers of magnitude at most {:g}", kMaxCoordinate), true);
+                   "non-zero numbers of magnitude at most " + formatNumber(kMaxCoordinate), true);
         for (int i = 0; i < 3; ++i)
             if (std::abs(t.scale[i]) < 1e-6f)
                 r.fail(at(p, "scale"),
                        fmt::format("expected 3 numbers of magnitude at least 1e-6, got {}",
-                                   shown(j["scale"])));
+                                   r.shown(j["scale"], at(p, "scale"))));
     }
     if (j.contains("rotate_deg"))
         t.rotateDeg = r.vec3(j["rotate_deg"], at(p, "rotate_deg"), -1e5, 1e5,
@@ -542,7 +604,7 @@ std::vector<VariantExpectation> readExpect(const Reader& r, const json& j, const
     if (!j.is_object())
         r.fail(p, fmt::format("expected the expectations of variants (a JSON object such as "
                               "{{\"stencil\": \"pass\"}}), got {}",
-                              shown(j)));
+                              r.shown(j, p)));
     if (j.empty()) r.fail(p, "an \"expect\" block needs at least one variant");
     std::vector<std::string> variants;
     if (auto it = keyOrder.find(p); it != keyOrder.end() && it->second.size() == j.size())
@@ -561,7 +623,7 @@ std::vector<VariantExpectation> readExpect(const Reader& r, const json& j, const
         e.pointer = q;
         if (value.is_string()) {
             if (value.get<std::string>() != "pass")
-                r.fail(q, fmt::format("expected {}, got {}", expected, shown(value)));
+                r.fail(q, fmt::format("expected {}, got {}", expected, r.shown(value, q)));
             e.pass = true;
         } else if (value.is_array() && !value.empty()) {
             for (std::size_t i = 0; i < value.size(); ++i) {
@@ -571,7 +633,7 @@ std::vector<VariantExpectation> readExpect(const Reader& r, const json& j, const
                 e.classes.push_back(cls);
             }
         } else {
-            r.fail(q, fmt::format("expected {}, got {}", expected, shown(value)));
+            r.fail(q, fmt::format("expected {}, got {}", expected, r.shown(value, q)));
         }
         out.push_back(std::move(e));
     }
@@ -594,9 +656,9 @@ std::vector<ExpectationSet> readExpectations(const Reader& r, const json& doc,
                                    key));
         const json& list = doc["expectations"];
         if (!list.is_array() || list.empty())
-            r.fail(
-                "/expectations",
-                fmt::format("expected a non-empty array of expectation sets, got {}", shown(list)));
+            r.fail("/expectations",
+                   fmt::format("expected a non-empty array of expectation sets, got {}",
+                               r.shown(list, "/expectations")));
         for (std::size_t i = 0; i < list.size(); ++i) {
             const std::string p = at("/expectations", i);
             const json& j = list[i];
@@ -644,48 +706,46 @@ std::string lineColumn(std::string_view text, std::size_t byte) {
     return fmt::format("line {}, column {}", line, column);
 }
 
-/// Follows the parser through the document as a JSON pointer, to refuse what nlohmann would
-/// accept silently or could not survive: a key given twice in one object (nlohmann keeps the
-/// last), and nesting deeper than kMaxJsonDepth (no scene needs more than a few levels; without
-/// a bound, every later walk over the value recurses as deep as the file says).
-class StructureCheck {
+/// Builds the document as nlohmann's DOM parser does while following it as a JSON pointer, to
+/// refuse what nlohmann would accept silently or could not survive: a key given twice in one
+/// object (nlohmann keeps the last), and nesting deeper than kMaxJsonDepth (no scene needs more
+/// than a few levels; without a bound, every later walk over the value recurses as deep as the
+/// file says). It keeps the text of every floating-point number as written, for messages.
+class DocumentReader {
 public:
-    /// `keyOrder`, when given, receives the keys of every `expect` object in the file's order,
-    /// by the object's pointer (nlohmann's objects keep their keys sorted).
-    StructureCheck(std::string file, KeyOrder* keyOrder)
-        : m_file(std::move(file)), m_keyOrder(keyOrder) {}
+    /// `keyOrder` receives the keys of every `expect` object in the file's order, by the
+    /// object's pointer (nlohmann's objects keep their keys sorted); `written` the numbers' text.
+    DocumentReader(std::string file, json& document, KeyOrder& keyOrder, WrittenNumbers& written)
+        : m_file(std::move(file)), m_dom(document), m_keyOrder(&keyOrder), m_written(written) {}
 
-    bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
-        switch (event) {
-            case json::parse_event_t::object_start:
-            case json::parse_event_t::array_start:
-                if (m_frames.size() >= std::size_t(kMaxJsonDepth))
-                    throw Error(m_file, pointer(),
-                                fmt::format("JSON nested deeper than {} levels", kMaxJsonDepth));
-                m_frames.push_back({event == json::parse_event_t::object_start, {}, {}, 0});
-                break;
-            case json::parse_event_t::key: {
-                Frame& frame = m_frames.back();
-                const std::string& key = parsed.get_ref<const std::string&>();
-                frame.token = escapePointerToken(key);
-                if (!frame.keys.insert(key).second)
-                    throw Error(m_file, pointer(),
-                                fmt::format("duplicate key {}: each key may appear once in an "
-                                            "object",
-                                            shown(parsed)));
-                recordKey(key);
-                break;
-            }
-            case json::parse_event_t::object_end:
-            case json::parse_event_t::array_end:
-                m_frames.pop_back();
-                completeValue();
-                break;
-            case json::parse_event_t::value:
-                completeValue();
-                break;
-        }
-        return true;
+    // The SAX interface of nlohmann::json::sax_parse.
+    bool null() { return value(m_dom.null()); }
+    bool boolean(bool b) { return value(m_dom.boolean(b)); }
+    bool number_integer(json::number_integer_t n) { return value(m_dom.number_integer(n)); }
+    bool number_unsigned(json::number_unsigned_t n) { return value(m_dom.number_unsigned(n)); }
+    bool number_float(json::number_float_t x, const json::string_t& text) {
+        m_written[pointer()] = text;
+        return value(m_dom.number_float(x, text));
+    }
+    bool string(json::string_t& text) { return value(m_dom.string(text)); }
+    bool binary(json::binary_t& bytes) { return value(m_dom.binary(bytes)); }
+    bool start_object(std::size_t elements) { return start(true) && m_dom.start_object(elements); }
+    bool start_array(std::size_t elements) { return start(false) && m_dom.start_array(elements); }
+    bool end_object() { return end() && m_dom.end_object(); }
+    bool end_array() { return end() && m_dom.end_array(); }
+    bool key(json::string_t& name) {
+        Frame& frame = m_frames.back();
+        frame.token = escapePointerToken(name);
+        if (!frame.keys.insert(name).second)
+            throw Error(m_file, pointer(),
+                        fmt::format("duplicate key {}: each key may appear once in an object",
+                                    showValue(json(name))));
+        recordKey(name);
+        return m_dom.key(name);
+    }
+    template <class Exception>
+    bool parse_error(std::size_t position, const std::string& token, const Exception& e) {
+        return m_dom.parse_error(position, token, e);  // throws e
     }
 
 private:
@@ -724,8 +784,29 @@ private:
         return p.empty() ? "/" : p;
     }
 
+    bool start(bool object) {
+        if (m_frames.size() >= std::size_t(kMaxJsonDepth))
+            throw Error(m_file, pointer(),
+                        fmt::format("JSON nested deeper than {} levels", kMaxJsonDepth));
+        m_frames.push_back({object, {}, {}, 0});
+        return true;
+    }
+
+    bool end() {
+        m_frames.pop_back();
+        completeValue();
+        return true;
+    }
+
+    bool value(bool accepted) {
+        completeValue();
+        return accepted;
+    }
+
     std::string m_file;
+    nlohmann::detail::json_sax_dom_parser<json> m_dom;
     KeyOrder* m_keyOrder = nullptr;
+    WrittenNumbers& m_written;
     std::vector<Frame> m_frames;
 };
 
@@ -734,11 +815,12 @@ private:
 Scene parseScene(std::string_view text, const std::filesystem::path& path,
                  const LoadOptions& options) {
     const std::string file = path.string();
-    const Reader r(file, options.memoryLimit);
     json doc;
     KeyOrder keyOrder;
+    WrittenNumbers written;
     try {
-        doc = json::parse(text.begin(), text.end(), StructureCheck(file, &keyOrder));
+        DocumentReader reader(file, doc, keyOrder, written);
+        json::sax_parse(text.begin(), text.end(), &reader);
     } catch (const json::parse_error& e) {
         // nlohmann's message is "[json.exception.parse_error.101] parse error at line 3, ...: why".
         std::string why = e.what();
@@ -751,6 +833,7 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
             why = why.substr(bracket + 2);
         throw Error(file, "malformed JSON: " + why);
     }
+    const Reader r(file, options.memoryLimit, std::move(written));
     r.object(doc, "",
              {"format", "camera", "background", "ambient", "lights", "shadow", "materials",
               "objects", "expect", "thresholds", "reference", "expectations"},
@@ -760,7 +843,7 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
         if (!f.is_number_integer() || f.get<long long>() != kFormatVersion)
             r.fail("/format",
                    fmt::format("unsupported format version {} (this stencilref reads format {})",
-                               shown(f), kFormatVersion));
+                               r.shown(f, "/format"), kFormatVersion));
     }
     const std::filesystem::path base = path.parent_path();
     Scene scene;
@@ -774,7 +857,8 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     if (doc.contains("lights")) {
         const json& lights = doc["lights"];
         if (!lights.is_array())
-            r.fail("/lights", fmt::format("expected an array of lights, got {}", shown(lights)));
+            r.fail("/lights",
+                   fmt::format("expected an array of lights, got {}", r.shown(lights, "/lights")));
         for (std::size_t i = 0; i < lights.size(); ++i)
             scene.lights.push_back(readLight(r, lights[i], at("/lights", i)));
     }
@@ -795,8 +879,8 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     if (doc.contains("materials")) {
         const json& materials = doc["materials"];
         if (!materials.is_object())
-            r.fail("/materials",
-                   fmt::format("expected an object of named materials, got {}", shown(materials)));
+            r.fail("/materials", fmt::format("expected an object of named materials, got {}",
+                                             r.shown(materials, "/materials")));
         TextureCache cache;
         for (const auto& [name, value] : materials.items()) {
             const std::string p = at("/materials", name);
@@ -812,7 +896,8 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     if (!doc.contains("objects")) r.fail("", "the scene needs \"objects\" (an array)");
     const json& objects = doc["objects"];
     if (!objects.is_array())
-        r.fail("/objects", fmt::format("expected an array of objects, got {}", shown(objects)));
+        r.fail("/objects",
+               fmt::format("expected an array of objects, got {}", r.shown(objects, "/objects")));
     // Every object is read, checked and its memory reserved before any mesh is built: a scene
     // over its memory limit is refused at once, not after minutes of building.
     std::vector<PendingObject> pending;

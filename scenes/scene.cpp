@@ -253,14 +253,24 @@ std::string formatBytes(std::uint64_t bytes) {
     return fmt::format("{} bytes", bytes);
 }
 
+std::string formatLimitBytes(std::uint64_t bytes) {
+    const char* const units[] = {"TiB", "GiB", "MiB", "KiB"};
+    for (int k = 0; k < 4; ++k) {
+        const std::uint64_t unit = std::uint64_t(1) << (10 * (4 - k));
+        if (bytes >= unit && bytes % unit == 0) return fmt::format("{} {}", bytes / unit, units[k]);
+    }
+    if (bytes < 1024) return fmt::format("{} bytes", bytes);
+    return fmt::format("{} bytes ({})", bytes, formatBytes(bytes));
+}
+
 void MemoryBudget::reserve(std::uint64_t bytes, const std::string& file, const std::string& pointer,
                            const std::string& what) {
     if (bytes > m_limit || m_reserved > m_limit - bytes)
-        throw Error(
-            file, pointer,
-            fmt::format("{} needs about {}; with the {} the scene holds before it, that "
-                        "exceeds the memory limit of {}",
-                        what, formatBytes(bytes), formatBytes(m_reserved), formatBytes(m_limit)));
+        throw Error(file, pointer,
+                    fmt::format("{} needs about {}; with the {} the scene holds before it, that "
+                                "exceeds the memory limit of {}",
+                                what, formatBytes(bytes), formatBytes(m_reserved),
+                                formatLimitBytes(m_limit)));
     m_reserved += bytes;
 }
 
@@ -283,7 +293,7 @@ void checkFrameMemory(int width, int height, std::uint64_t bytesPerPixel, std::u
     if (bytes > memoryLimit)
         throw Error(
             "", fmt::format("{} of {}×{} pixels need about {}, over the memory limit of {}", what,
-                            width, height, formatBytes(bytes), formatBytes(memoryLimit)));
+                            width, height, formatBytes(bytes), formatLimitBytes(memoryLimit)));
 }
 
 }  // namespace stencilref::scenes

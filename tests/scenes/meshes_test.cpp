@@ -582,9 +582,9 @@ TEST_F(LoadObj, NonFiniteCoordinateIsAnErrorWithItsLine) {
     expectError(write("inf.obj", "v 0 0 0\nv 1 0 0\nv 0 1e999 0\nf 1 2 3\n"),
                 "line 3: coordinate '1e999' is not a finite number");
     expectError(write("huge.obj", "v 0 0 0\nv 1e300 0 0\nv 0 1 0\nf 1 2 3\n"),
-                "line 2: coordinate '1e300' is beyond the limit of magnitude 1e+06");
+                "line 2: coordinate '1e300' is beyond the limit of magnitude 1e6");
     expectError(write("big.obj", "v 0 0 0\nv 1 0 0\nv 0 1000001 0\nf 1 2 3\n"),
-                "line 3: coordinate '1000001' is beyond the limit of magnitude 1e+06");
+                "line 3: coordinate '1000001' is beyond the limit of magnitude 1e6");
     expectError(write("word.obj", "v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n"),
                 "line 2: 'zero' is not a number");
 }

@@ -115,13 +115,11 @@ TEST(SceneFormat, UnknownKeysSuggestTheNearestValidOne) {
 TEST(SceneFormat, BoxSizeMustBeThreePositiveNumbers) {
     json j = validScene();
     j["objects"][2]["mesh"]["size"] = {1, -2, 1};
-    expectError(j, "/objects/2/mesh/size",
-                "expected 3 positive numbers at most 1e+06, got [1,-2,1]");
+    expectError(j, "/objects/2/mesh/size", "expected 3 positive numbers at most 1e6, got [1,-2,1]");
     j["objects"][2]["mesh"]["size"] = {1, 2};
-    expectError(j, "/objects/2/mesh/size", "expected 3 positive numbers at most 1e+06, got [1,2]");
+    expectError(j, "/objects/2/mesh/size", "expected 3 positive numbers at most 1e6, got [1,2]");
     j["objects"][2]["mesh"]["size"] = "big";
-    expectError(j, "/objects/2/mesh/size",
-                "expected 3 positive numbers at most 1e+06, got \"big\"");
+    expectError(j, "/objects/2/mesh/size", "expected 3 positive numbers at most 1e6, got \"big\"");
 }
 
 TEST(SceneFormat, WrongTypesAreNamed) {
@@ -140,11 +138,11 @@ TEST(SceneFormat, AbsurdAndOverflowingNumbersAreRefused) {
     json j = validScene();
     j["objects"][2]["transform"]["translate"] = {0, 1e30, 0};
     expectError(j, "/objects/2/transform/translate",
-                "expected 3 numbers of magnitude at most 1e+06, got [0,1e+30,0]");
+                "expected 3 numbers of magnitude at most 1e6, got [0,1e+30,0]");
     j = validScene();
     j["objects"][2]["transform"]["scale"] = {1, 0, 1};
     expectError(j, "/objects/2/transform/scale",
-                "expected 3 non-zero numbers of magnitude at most 1e+06, got [1,0,1]");
+                "expected 3 non-zero numbers of magnitude at most 1e6, got [1,0,1]");
     // JSON has no NaN; a number too large for a double is malformed JSON.
     try {
         parseScene(R"({"camera": {"eye": [1e999, 0, 0]}})", "x.json");
@@ -175,13 +173,90 @@ TEST(SceneFormat, DegenerateCamerasAreRefused) {
     expectError(j, "/camera/up", "up must not be parallel to the view direction (target - eye)");
     j = validScene();
     j["camera"]["fov_y_deg"] = 180;
-    expectError(j, "/camera/fov_y_deg", "expected a number of degrees in (0, 180), got 180");
+    expectError(j, "/camera/fov_y_deg", "expected a number of degrees in [1e-6, 180), got 180");
     j["camera"]["fov_y_deg"] = 0;
-    expectError(j, "/camera/fov_y_deg", "expected a number of degrees in (0, 180), got 0");
+    expectError(j, "/camera/fov_y_deg", "expected a number of degrees in [1e-6, 180), got 0");
     j = validScene();
     j["camera"]["near"] = 10;
     j["camera"]["far"] = 5;
     expectError(j, "/camera/far", "expected a number greater than near (10), got 5");
+}
+
+/// Parses a scene file's `text`, its numbers written as they stand there, and expects an Error
+/// at `pointer` whose message is `message`.
+void expectTextError(const std::string& text, const std::string& pointer,
+                     const std::string& message) {
+    try {
+        parseScene(text, "written.json");
+        ADD_FAILURE() << "expected an error at " << pointer;
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), pointer) << e.what();
+        EXPECT_EQ(e.message(), message) << e.what();
+    }
+}
+
+/// A scene file with `camera` inside the camera object and `rest` after the objects.
+std::string writtenScene(const std::string& camera, const std::string& objects = "",
+                         const std::string& rest = "") {
+    return R"({"camera": {"eye": [0, 1, -5], "target": [0, 0, 0], "width": 8, "height": 8)" +
+           (camera.empty() ? "" : ", " + camera) + R"(},
+        "lights": [{"type": "point", "position": [0, 5, 0]}],
+        "objects": [{"name": "crate", "mesh": {"type": "box")" +
+           (objects.empty() ? "" : ", " + objects) + "}}]" + (rest.empty() ? "" : ", " + rest) +
+           "}";
+}
+
+TEST(SceneFormat, MessagesQuoteNumbersAsTheFileWroteThem) {
+    // Just below 180, but 180 in the single precision the renderers hold: said so, and the
+    // value shown is the one written, not "180".
+    expectTextError(writtenScene(R"("fov_y_deg": 179.999999)"), "/camera/fov_y_deg",
+                    "expected a number of degrees in [1e-6, 180), got 179.999999, which is 180 "
+                    "in single precision");
+    expectTextError(writtenScene(R"("fov_y_deg": 180.0000001)"), "/camera/fov_y_deg",
+                    "expected a number of degrees in [1e-6, 180), got 180.0000001");
+    expectTextError(writtenScene(R"("fov_y_deg": 1e-7)"), "/camera/fov_y_deg",
+                    "expected a number of degrees in [1e-6, 180), got 1e-7");
+    // The largest float below 180 is 179.99998474...: accepted.
+    EXPECT_NO_THROW(parseScene(writtenScene(R"("fov_y_deg": 179.99998)"), "written.json"));
+    expectTextError(writtenScene(R"("near": 1e-10)"), "/camera/near",
+                    "expected a number in [1e-9, 1e6], got 1e-10");
+    expectTextError(writtenScene(R"("near": 1, "far": 1.00000001)"), "/camera/far",
+                    "expected a number greater than near (1), got 1.00000001, the same number as "
+                    "near in single precision");
+    expectTextError(writtenScene(R"("near": 1.0E3)"), "/camera/near",
+                    "expected a number less than far (the default 1000), got 1.0E3");
+    expectTextError(writtenScene(R"("far": 0.01)"), "/camera/far",
+                    "expected a number greater than near (the default 0.05), got 0.01");
+    expectTextError(writtenScene("", "", R"("shadow": {"light": 0, "alpha": 1.0000001})"),
+                    "/shadow/alpha", "expected a number in [0, 1], got 1.0000001");
+    // Inside arrays, every number as written: "-2.50" and "1E0", not -2.5 and 1.0.
+    expectTextError(writtenScene("", R"("size": [1, -2.50, 1E0])"), "/objects/0/mesh/size",
+                    "expected 3 positive numbers at most 1e6, got [1,-2.50,1E0]");
+    expectTextError(R"({"camera": {"eye": [0, 1, -5], "target": [0, 0, 0]}, "objects": [
+                        {"mesh": {"type": "box"}, "transform": {"scale": [1e-7, 1, 1]}}]})",
+                    "/objects/0/transform/scale",
+                    "expected 3 numbers of magnitude at least 1e-6, got [1e-7,1,1]");
+    expectTextError(
+        R"({"camera": {"eye": [0, 1, -5], "target": [0, 0, 0]}, "objects": [],
+            "lights": [{"type": "directional", "direction": [1e-7, 0, -0.0]}]})",
+        "/lights/0/direction", "expected a vector longer than 1e-6, got [1e-7,0,-0.0]");
+    expectTextError(R"({"camera": {"eye": [0, 1, -5], "target": [0, 0, 0], "width": 64.50}})",
+                    "/camera/width", "expected an integer in 1..16384, got 64.50");
+}
+
+TEST(SceneFormat, DuplicateKeysAreRefusedAtTheirEscapedPointer) {
+    expectTextError(R"({"camera": {"eye": [0, 1, -5], "a/b~": 1, "a/b~": 2}})", "/camera/a~1b~0",
+                    "duplicate key \"a/b~\": each key may appear once in an object");
+    try {
+        parseScene(R"({"objects": [], "materials": {"x\n\u001b": {}, "x\n\u001b": {}}})",
+                   "dup.json");
+        ADD_FAILURE() << "a duplicate key was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/materials/x\n\x1b");
+        EXPECT_STREQ(e.what(),
+                     "dup.json: /materials/x\\n\\x1b: duplicate key \"x\\n\\u001b\": each key "
+                     "may appear once in an object");
+    }
 }
 
 TEST(SceneFormat, UnknownEnumerationsListTheValidValues) {
@@ -439,8 +514,8 @@ TEST(SceneFormat, WorldCoordinatesAreBoundedAfterTheTransform) {
     j["objects"][2]["mesh"]["size"] = {1e5, 1, 1};
     j["objects"][2]["transform"]["scale"] = {1e5, 1, 1};
     expectError(j, "/objects/2/transform",
-                "the transformed vertices (world space) reach a coordinate of magnitude 5e+09; "
-                "at most 1e+06 is allowed");
+                "the transformed vertices (world space) reach a coordinate of magnitude 5e9; "
+                "at most 1e6 is allowed");
 }
 
 TEST(SceneFormat, HugeObjVerticesAreBlamedOnTheMeshFile) {
@@ -495,7 +570,7 @@ TEST(SceneBudget, MeshesAreRefusedBeforeTheyAreBuiltWhenTheScenePassesItsMemoryL
         EXPECT_EQ(e.message(),
                   "the grid (10201 vertices, 20000 triangles) needs about 1.1 MiB; "
                   "with the 0 bytes the scene holds before it, that exceeds the "
-                  "memory limit of 1.1 MiB");
+                  "memory limit of 1132863 bytes (1.1 MiB)");
     }
 }
 
@@ -617,7 +692,8 @@ TEST(RenderLimits, AFrameOverTheMemoryLimitIsRefusedWithItsEstimate) {
         EXPECT_NE(e.message().find("the frame of 1000×500 pixels need about 30.5 MiB"),
                   std::string::npos)
             << e.message();
-        EXPECT_NE(e.message().find("over the memory limit of 30.5 MiB"), std::string::npos)
+        EXPECT_NE(e.message().find("over the memory limit of 31999999 bytes (30.5 MiB)"),
+                  std::string::npos)
             << e.message();
     }
     // The largest frame, 16384² with 30 planes, does not overflow the arithmetic.
