@@ -4,14 +4,19 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <string_view>
 #include <system_error>
 #include <utility>
 
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <sys/mman.h>
@@ -161,13 +166,92 @@ std::size_t rowsPerStrip(const Image& image, std::size_t bytesPerPixel,
     return std::clamp<std::size_t>(stripBytes / rowBytes, 1, std::size_t(image.height()));
 }
 
-/// OpenImageIO's text for the last failure of `io` (or the global one), never empty.
+/// OpenImageIO's text for the last failure of `io` (or the global one), never empty, on one
+/// line: OpenImageIO gathers one line per report ("PNG read error: IDAT: CRC error", then "PNG
+/// library error"); they are joined with "; ", leaving out a line another one already holds.
 template <typename IO>
 std::string oiioError(IO* io) {
     std::string text = io ? io->geterror() : std::string();
     if (text.empty()) text = OIIO::geterror();
-    return text.empty() ? std::string("unknown OpenImageIO error") : text;
+    std::vector<std::string> lines;
+    for (std::size_t start = 0; start <= text.size();) {
+        const std::size_t end = std::min(text.find('\n', start), text.size());
+        std::string line = text.substr(start, end - start);
+        while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) line.pop_back();
+        if (!line.empty()) lines.push_back(std::move(line));
+        start = end + 1;
+    }
+    std::string joined;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+        bool heldElsewhere = false;
+        for (std::size_t k = 0; k < lines.size() && !heldElsewhere; ++k)
+            heldElsewhere = k != i && (lines[k].find(lines[i]) != std::string::npos &&
+                                       (lines[k] != lines[i] || k < i));
+        if (heldElsewhere) continue;
+        if (!joined.empty()) joined += "; ";
+        joined += lines[i];
+    }
+    return joined.empty() ? std::string("unknown OpenImageIO error") : joined;
 }
+
+/// Whether `path` starts with PNG's signature. Only then does libpng run: OpenImageIO's PNG
+/// reader compares the signature before it creates libpng's state, whatever the file's name.
+bool hasPngSignature(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    char bytes[8] = {};
+    in.read(bytes, sizeof bytes);
+    return in.gcount() == sizeof bytes && std::memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0;
+}
+
+/// While one exists (and `active`), stderr (file descriptor 2) goes to /dev/null.
+///
+/// libpng prints `libpng error: ...` on stderr for every fatal error of a PNG it reads or
+/// writes: OpenImageIO's PNG plugin installs an error handler that records the message and
+/// returns, and whenever a handler returns libpng prints through its default handler before it
+/// gives up. Nothing in OpenImageIO's options or libpng's API reaches that print, and the
+/// message it holds comes back through OpenImageIO's geterror() into our one error line anyway
+/// (its warnings go to a handler that drops them). So, as the last resort, calls into
+/// OpenImageIO on a PNG run with stderr pointed elsewhere. A count under a mutex lets calls on
+/// several threads (validate's jobs) overlap: the first one in redirects, the last one out
+/// restores. Only PNG calls do it; nothing of ours prints to stderr inside them.
+class QuietStderr {
+public:
+    explicit QuietStderr(bool active) : m_active(active) {
+        if (!m_active) return;
+        const std::lock_guard lock(state().mutex);
+        if (state().depth++ > 0) return;
+        std::fflush(stderr);
+        state().saved = ::fcntl(STDERR_FILENO, F_DUPFD_CLOEXEC, 0);
+        const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+        if (state().saved >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+        if (null >= 0) ::close(null);
+    }
+    ~QuietStderr() {
+        if (!m_active) return;
+        const std::lock_guard lock(state().mutex);
+        if (--state().depth > 0) return;
+        std::fflush(stderr);
+        if (state().saved >= 0) {
+            ::dup2(state().saved, STDERR_FILENO);
+            ::close(state().saved);
+        }
+        state().saved = -1;
+    }
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+
+private:
+    struct State {
+        std::mutex mutex;
+        int depth = 0;   ///< QuietStderr objects alive
+        int saved = -1;  ///< the real stderr while depth > 0
+    };
+    static State& state() {
+        static State s;
+        return s;
+    }
+    bool m_active;
+};
 
 /// Writes every channel as 32-bit float, zip-compressed (lossless and deterministic), with the
 /// metadata as string attributes "stencilref:<key>". `name` is the file OpenImageIO opens (the
@@ -242,6 +326,7 @@ void stageImage(OutputSet& outputs, const Image& image, const std::filesystem::p
             file, fmt::format("cannot write an empty {}×{} image", image.width(), image.height()));
 
     outputs.stage(path, [&](const std::filesystem::path& temporary) {
+        const QuietStderr quiet(format == Format::Png);  // declared first: ends after close()
         // Closed (end of scope) before the rename: the file is complete only after close().
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(temporary.string());
         if (!out)
@@ -274,6 +359,7 @@ std::unique_ptr<OIIO::ImageInput> openImageFile(const std::filesystem::path& pat
         throw Error(file, fmt::format("cannot read {}: {}", what,
                                       std::filesystem::exists(path, ec) ? "not a regular file"
                                                                         : "no such file"));
+    const QuietStderr quiet(hasPngSignature(path));
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
     if (!in)
         throw Error(file,
@@ -286,7 +372,10 @@ std::unique_ptr<OIIO::ImageInput> openImageFile(const std::filesystem::path& pat
 ImageHeader readImageHeader(const std::filesystem::path& path, const char* what) {
     std::unique_ptr<OIIO::ImageInput> in = openImageFile(path, what);
     const OIIO::ImageSpec& spec = in->spec();
-    return {spec.width, spec.height, spec.nchannels};
+    const ImageHeader header{spec.width, spec.height, spec.nchannels};
+    const QuietStderr quiet(in->format_name() == std::string("png"));
+    in.reset();
+    return header;
 }
 
 struct ImageReader::Impl {
@@ -298,7 +387,13 @@ struct ImageReader::Impl {
     std::vector<std::vector<std::size_t>> targets;  ///< file channel → Image channels
     std::map<std::string, std::string> metadata;
     bool decodeSrgb = false;
+    bool png = false;                ///< read through libpng (QuietStderr around every call)
     std::vector<float> interleaved;  ///< one strip of the file's channels
+
+    ~Impl() {
+        const QuietStderr quiet(png);
+        in.reset();
+    }
 
     [[noreturn]] void fail(const std::string& why) const {
         throw Error(file, fmt::format("cannot read {}: {}", what, why));
@@ -311,6 +406,7 @@ ImageReader::ImageReader(const std::filesystem::path& path, int maxSide, const c
     r.file = path.string();
     r.what = what;
     r.in = openImageFile(path, what);
+    r.png = r.in->format_name() == std::string("png");
     r.spec = r.in->spec();
     const OIIO::ImageSpec& spec = r.spec;
     if (spec.depth > 1 || spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
@@ -388,9 +484,13 @@ int ImageReader::readRows(int y, Image& band) {
     for (std::size_t s0 = 0; s0 < std::size_t(rows); s0 += strip) {
         const std::size_t s1 = std::min(s0 + strip, std::size_t(rows));
         const int fileY = spec.y + y + int(s0);
-        if (!r.in->read_scanlines(0, 0, fileY, fileY + int(s1 - s0), 0, 0, spec.nchannels,
-                                  OIIO::TypeDesc::FLOAT, r.interleaved.data()))
-            r.fail(oiioError(r.in.get()));
+        bool read = false;
+        {
+            const QuietStderr quiet(r.png);
+            read = r.in->read_scanlines(0, 0, fileY, fileY + int(s1 - s0), 0, 0, spec.nchannels,
+                                        OIIO::TypeDesc::FLOAT, r.interleaved.data());
+        }
+        if (!read) r.fail(oiioError(r.in.get()));
         for (std::size_t c = 0; c < fileChannels; ++c) {
             for (const std::size_t target : r.targets[c]) {
                 const std::span<float> plane = band.channel(target);
