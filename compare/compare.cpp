@@ -18,6 +18,7 @@
 #include "compare/detail/pixels.h"
 #include "core/aov.h"
 #include "core/error.h"
+#include "core/threads.h"
 
 namespace stencilref::compare {
 
@@ -79,7 +80,8 @@ std::size_t budgetPixels(double percent, std::size_t pixels) {
     return std::size_t(std::floor(percent / 100.0 * double(pixels)));
 }
 
-std::string percentText(double percent) { return fmt::format("{:g} %", percent); }
+/// A percentage the user gave, exactly (formatNumber): a budget of 0.15 % is not "0.2 %".
+std::string percentText(double percent) { return formatNumber(percent) + " %"; }
 
 /// Whether `cls` fails the verdict without a budget of its own.
 bool hasNoBudget(ArtifactClass cls) {
@@ -92,7 +94,7 @@ bool hasNoBudget(ArtifactClass cls) {
 void decideVerdict(CompareResult& r, const CompareConfig& c) {
     const Metrics& m = r.metrics;
     std::vector<std::string> failures;
-    const std::string thresholds = fmt::format("{:g}/255", c.failThreshold);
+    const std::string thresholds = formatNumber(c.failThreshold) + "/255";
     if (r.diagnosis.ran) {
         const Diagnosis& d = r.diagnosis;
         const auto count = [&](ArtifactClass cls) { return d.of(cls).pixels; };
@@ -142,15 +144,16 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
     }
     if (m.pixelsOverWarn > 0) {
         r.status = c.warnAsError ? Status::Fail : Status::Warn;
-        r.reason = fmt::format("{} pixels over the warn threshold {:g}/255", m.pixelsOverWarn,
-                               c.warnThreshold);
+        r.reason = fmt::format("{} pixels over the warn threshold {}/255", m.pixelsOverWarn,
+                               formatNumber(c.warnThreshold));
         if (m.pixelsOverFail > 0)
             r.reason += fmt::format(", of which {} fail within their budgets", m.pixelsOverFail);
         if (c.warnAsError) r.reason += " (warnings fail)";
         return;
     }
     r.status = Status::Pass;
-    r.reason = fmt::format("no pixel over the warn threshold {:g}/255", c.warnThreshold);
+    r.reason =
+        fmt::format("no pixel over the warn threshold {}/255", formatNumber(c.warnThreshold));
 }
 
 }  // namespace
@@ -183,7 +186,7 @@ void forEachRow(int height, int threads, const std::function<void(int)>& body) {
                           });
     };
     if (threads > 0) {
-        tbb::task_arena arena(threads);
+        tbb::task_arena arena(usableThreads(threads));
         arena.execute(run);
     } else {
         run();

@@ -13,6 +13,7 @@
 #include <tbb/task_arena.h>
 
 #include "core/error.h"
+#include "core/threads.h"
 #include "raytrace/detail/embree.h"
 #include "scenes/limits.h"
 #include "scenes/matrices.h"
@@ -149,11 +150,7 @@ int countLayers(LayerRecord& record, float epsilon) {
     return std::min(layers, kMaxShadowLayers);
 }
 
-int resolveThreads(int requested) {
-    if (requested > 0) return requested;
-    const int cores = tbb::this_task_arena::max_concurrency();
-    return std::max(1, cores);
-}
+int resolveThreads(int requested) { return usableThreads(requested); }
 
 void forEachTilePair(int width, int height, int threads, const std::function<void(float)>& progress,
                      const std::function<void(int, int)>& pairBody) {

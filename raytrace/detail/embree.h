@@ -279,7 +279,8 @@ struct TracerState {
     int buildThreads = 0;
 };
 
-/// Worker threads for `requested` (0 = all cores).
+/// Worker threads for `requested` (0 = all cores), as usableThreads gives them: never more than
+/// TBB runs, so that the count reported is the count used.
 int resolveThreads(int requested);
 
 /// Runs `pairBody(pairX, tileY)` over every pair of horizontally adjacent 8 × 8 tiles of a
