@@ -201,7 +201,8 @@ std::size_t makeFilesInAChild(const std::function<std::size_t()>& make) {
             const std::uint64_t n = make();
             code = write(pipeEnds[1], &n, sizeof n) == sizeof n ? 0 : 2;
         } catch (const std::exception& e) {
-            std::fprintf(stderr, "stencilref: error: %s\n", e.what());
+            std::fprintf(stderr, "stencilref: error: %s\n",
+                         escapeControlCharacters(e.what()).c_str());
             code = 2;
         }
         _exit(code);
@@ -236,17 +237,17 @@ Command addBenchCompareCommand(CLI::App& bench) {
         "float EXRs, interleaved: medians of wall time and peak RSS");
     sub->add_option("--width", o->width, "Image width")
         ->capture_default_str()
-        ->check(CLI::Range(64, 16384));
+        ->check(integerIn(64, 16384));
     sub->add_option("--height", o->height, "Image height")
         ->capture_default_str()
-        ->check(CLI::Range(64, 16384));
+        ->check(integerIn(64, 16384));
     sub->add_option("--repeat", o->repeat, "Timed runs of each command (medians are printed)")
         ->capture_default_str()
-        ->check(CLI::Range(1, 100));
+        ->check(integerIn(1, 100));
     sub->add_option("--perceptual-repeat", o->perceptualRepeat,
                     "Timed runs of the perceptual metric, after the others (0 = none)")
         ->capture_default_str()
-        ->check(CLI::Range(0, 100));
+        ->check(integerIn(0, 100));
     sub->add_option("--dir", o->dir,
                     "Folder for the bench files, kept afterwards (default: a temporary folder, "
                     "removed)")

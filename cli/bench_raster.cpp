@@ -129,10 +129,10 @@ Command addBenchRasterCommand(CLI::App& bench) {
         "behind it, 1920x1080): stencil vs naive vs one plain scene pass");
     sub->add_option("--teapot", o->teapot,
                     "Teapot subdivisions per patch side (125 = about 1M triangles)")
-        ->check(CLI::Range(1, 400))
+        ->check(integerIn(1, 400))
         ->capture_default_str();
     sub->add_option("--repeat", o->repeat, "Timed frames per configuration (medians are printed)")
-        ->check(CLI::Range(1, 100))
+        ->check(integerIn(1, 100))
         ->capture_default_str();
     addThreadsOption(*sub, o->threads, "llvmpipe threads (LP_NUM_THREADS)");
     sub->add_option("--json", o->json,

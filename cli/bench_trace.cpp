@@ -299,10 +299,10 @@ Command addBenchTraceCommand(CLI::App& bench) {
     sub->add_option("--teapot", options->teapot,
                     "Built-in scene: teapot subdivisions per patch side (125 = about 1M triangles)")
         ->capture_default_str()
-        ->check(CLI::Range(1, 400));
+        ->check(integerIn(1, 400));
     sub->add_option("--repeat", options->repetitions, "Runs per figure (medians are printed)")
         ->capture_default_str()
-        ->check(CLI::Range(1, 100));
+        ->check(integerIn(1, 100));
     sub->add_option("--json", options->json,
                     "Also write the figures as JSON to FILE ('-' = stdout)")
         ->type_name("FILE");

@@ -150,6 +150,16 @@ void writeTextOutput(const std::string& path, const std::string& text);
 /// A CLI11 validator accepting only paths ending in one of `allowed` (".exr", ...; any case).
 CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& description);
 
+/// A CLI11 check that the value is a whole integer in lo..hi. Its message quotes the value as
+/// written and the range exactly: `expected an integer in 1..4096, got '1.5'`.
+CLI::Validator integerIn(long long lo, long long hi);
+
+/// A CLI11 check that the value is a finite number in [lo, hi] (hi may be infinite: "at least
+/// lo"); `positive` makes lo exclusive. NaN and infinities are refused. Its message quotes the
+/// value as written and the bounds in their shortest exact form (formatNumber), never rounded:
+/// `expected a number in [0, 100], got '100.0000001'`.
+CLI::Validator numberIn(double lo, double hi, bool positive = false);
+
 /// Adds `--threads` to `sub` with the one range every subcommand takes (0..scenes::kMaxThreads,
 /// 0 = every core), `what` saying what the threads are.
 CLI::Option* addThreadsOption(CLI::App& sub, int& threads, const std::string& what);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -106,7 +107,7 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
         ->check(extensionIn({".png"}, "PNG"));
     sub.add_option("--diff-scale", o.diffScale, "K, the diff map's gain")
         ->capture_default_str()
-        ->check(CLI::PositiveNumber);
+        ->check(numberIn(0.0, std::numeric_limits<double>::infinity(), true));
     sub.add_option("--class-map", o.classMap,
                    "Write each failing pixel in its class's colour as a PNG; the legend is in "
                    "docs/compare.md and the JSON (default: none)")
@@ -116,29 +117,29 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
                    "A pixel fails when a colour channel differs by more than T/255 (in --space)")
         ->type_name("T")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(numberIn(0.0, std::numeric_limits<double>::infinity()));
     sub.add_option("--warn", o.warn,
                    "A pixel warns when a colour channel differs by more than T/255, whether or "
                    "not anything fails")
         ->type_name("T")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(numberIn(0.0, std::numeric_limits<double>::infinity()));
     sub.add_option("--fail-percent", o.failPercentText,
                    "Share of the image (%) allowed to fail: without the diagnosis all failing "
                    "pixels (default: 0, as idiff); with it reflection_mismatch, missing_shadow "
                    "and other together (default: 0.1)")
         ->type_name("P")
-        ->check(CLI::Range(0.0, 100.0));
+        ->check(numberIn(0.0, 100.0));
     sub.add_option("--edge-radius", o.edgeRadius,
                    "A failing pixel this close (px) to a reference discontinuity is 'edge' when "
                    "the two-way search matches it")
         ->type_name("PX")
         ->capture_default_str()
-        ->check(CLI::Range(0, 64));
+        ->check(integerIn(0, 64));
     sub.add_option("--edge-budget", o.edgeBudget, "Share of the image (%) 'edge' pixels may cover")
         ->type_name("P")
         ->capture_default_str()
-        ->check(CLI::Range(0.0, 100.0));
+        ->check(numberIn(0.0, 100.0));
     sub.add_option("--channels", o.channels,
                    "Also compare these channels: A (like colour) and AOVs, raw, NAME or "
                    "NAME:TOLERANCE, comma-separated, e.g. objectId,Z:0.001 (default: R,G,B only)")
@@ -219,19 +220,19 @@ std::vector<std::string> reportLines(const CompareOptions& o, const compare::Com
                     "{:.3g}/255, p99 {:.3g}/255",
                     m.rmse, m.psnr ? fmt::format("{:.2f} dB", *m.psnr) : "inf", m.psnrPeak,
                     255.0 * m.p50, 255.0 * m.p95, 255.0 * m.p99));
-    lines.push_back(fmt::format("  {} pixels over warn {:g}/255 ({}), {} over fail {:g}/255 ({})",
-                                m.pixelsOverWarn, config.warnThreshold,
-                                percent(m.pixelsOverWarn, m.pixels), m.pixelsOverFail,
-                                config.failThreshold, percent(m.pixelsOverFail, m.pixels)));
+    lines.push_back(fmt::format(
+        "  {} pixels over warn {}/255 ({}), {} over fail {}/255 ({})", m.pixelsOverWarn,
+        formatNumber(config.warnThreshold), percent(m.pixelsOverWarn, m.pixels), m.pixelsOverFail,
+        formatNumber(config.failThreshold), percent(m.pixelsOverFail, m.pixels)));
     for (const NonfiniteCount& n : m.nonfinite)
         lines.push_back(fmt::format("  NaN/Inf in {}: {} in the reference, {} in the test",
                                     n.channel, n.reference, n.test));
     for (const ChannelResult& c : r.channels)
         lines.push_back(
-            fmt::format("  channel {} (tolerance {:g}): {} pixels over, max {:g} at "
+            fmt::format("  channel {} (tolerance {}): {} pixels over, max {:g} at "
                         "({}, {}): reference {:g}, test {:g}",
-                        c.name, c.tolerance, c.pixelsOverTolerance, c.maxError.value, c.maxError.x,
-                        c.maxError.y, c.maxError.reference, c.maxError.test));
+                        c.name, formatNumber(c.tolerance), c.pixelsOverTolerance, c.maxError.value,
+                        c.maxError.x, c.maxError.y, c.maxError.reference, c.maxError.test));
     const Diagnosis& d = r.diagnosis;
     if (d.ran) {
         std::vector<std::string> classes;
@@ -417,8 +418,9 @@ int runCompare(const CompareOptions& o) {
 
     if (o.json != "-") {
         if (!o.quiet)
-            for (const std::string& line : reportLines(o, config, result)) fmt::print("{}\n", line);
-        fmt::print("{}\n", verdictLine(result));
+            for (const std::string& line : reportLines(o, config, result))
+                fmt::print("{}\n", escapeControlCharacters(line));  // names from the files
+        fmt::print("{}\n", escapeControlCharacters(verdictLine(result)));
         std::fflush(stdout);
     }
     return result.exitCode();

@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "cli/json.h"
 #include "cli/outputs.h"
+#include "core/error.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::cli {
@@ -164,12 +165,12 @@ SceneDescription describeScene(const scenes::Scene& scene) {
 }
 
 std::string formatVec(const glm::vec3& v) {
-    return fmt::format("({:g}, {:g}, {:g})", v.x, v.y, v.z);
+    return fmt::format("({}, {}, {})", formatNumber(v.x), formatNumber(v.y), formatNumber(v.z));
 }
 
 std::string formatRoles(const scenes::Object& o) {
     std::string out;
-    if (o.mirror) out += fmt::format(" mirror(reflectance {:g})", o.reflectance);
+    if (o.mirror) out += fmt::format(" mirror(reflectance {})", formatNumber(o.reflectance));
     if (o.receiver) out += " receiver";
     if (o.castsShadow) out += " caster";
     return out.empty() ? " -" : out;
@@ -177,17 +178,21 @@ std::string formatRoles(const scenes::Object& o) {
 
 std::string joinNames(const std::vector<std::string>& names) {
     std::string out;
-    for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+    for (const std::string& n : names)
+        out += (out.empty() ? "" : ", ") + escapeControlCharacters(n);
     return out.empty() ? "none" : out;
 }
 
 std::string formatSummary(const scenes::Scene& scene, const SceneDescription& d) {
     const scenes::Camera& c = scene.camera;
-    std::string out = fmt::format("scene      {} (format {}, hash {})\n", scene.path.string(),
+    // Numbers in their shortest exact form and names escaped: each line shows what the scene
+    // holds, and a name cannot start a line of its own.
+    std::string out = fmt::format("scene      {} (format {}, hash {})\n",
+                                  escapeControlCharacters(scene.path.string()),
                                   scenes::kFormatVersion, scene.contentHash);
-    out += fmt::format("camera     {}x{}, eye {}, target {}, fov_y {:g} deg, near {:g}, far {:g}\n",
-                       c.width, c.height, formatVec(c.eye), formatVec(c.target), c.fovYDeg,
-                       c.nearClip, c.farClip);
+    out += fmt::format("camera     {}x{}, eye {}, target {}, fov_y {} deg, near {}, far {}\n",
+                       c.width, c.height, formatVec(c.eye), formatVec(c.target),
+                       formatNumber(c.fovYDeg), formatNumber(c.nearClip), formatNumber(c.farClip));
     out += fmt::format("lights     {}\n", scene.lights.size());
     for (std::size_t i = 0; i < scene.lights.size(); ++i) {
         const scenes::Light& l = scene.lights[i];
@@ -198,15 +203,16 @@ std::string formatSummary(const scenes::Scene& scene, const SceneDescription& d)
                         formatVec(l.color),
                         scene.shadow && scene.shadow->light == int(i) ? "  (casts shadows)" : "");
     }
-    out += scene.shadow ? fmt::format("shadow     light {}, alpha {:g}\n", scene.shadow->light,
-                                      scene.shadow->alpha)
+    out += scene.shadow ? fmt::format("shadow     light {}, alpha {}\n", scene.shadow->light,
+                                      formatNumber(scene.shadow->alpha))
                         : "shadow     none (the scene has no \"shadow\" block)\n";
     out += fmt::format("objects    {} with {} triangles\n", scene.objects.size(),
                        scene.triangleCount());
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const scenes::Object& o = scene.objects[i];
-        out += fmt::format("  {:>3} {:<16} {:>9} triangles  material {:<10}{}\n", i + 1, o.name,
-                           o.mesh.triangleCount(), scene.materials[std::size_t(o.material)].name,
+        out += fmt::format("  {:>3} {:<16} {:>9} triangles  material {:<10}{}\n", i + 1,
+                           escapeControlCharacters(o.name), o.mesh.triangleCount(),
+                           escapeControlCharacters(scene.materials[std::size_t(o.material)].name),
                            formatRoles(o));
     }
     out += fmt::format("mirrors    {}\n", joinNames(d.mirrors));

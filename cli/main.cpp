@@ -3,6 +3,7 @@
 // user sees (outputs, JSON keys, exit codes, the error line) is documented in docs/cli.md.
 
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include <fmt/format.h>
@@ -11,6 +12,29 @@
 #include "cli/commands.h"
 #include "core/aov.h"
 #include "core/error.h"
+
+namespace {
+
+/// Prints the one error line, `stencilref: error: WHAT`, with what came from the input (an
+/// argument, a name, a library's text) unable to break it: control characters are escaped.
+void printError(const std::string& what) {
+    std::fprintf(stderr, "stencilref: error: %s\n",
+                 stencilref::escapeControlCharacters(what).c_str());
+    std::fflush(stderr);
+}
+
+/// "stencilref trace": the deepest subcommand that was named on the command line.
+std::string commandName(const CLI::App& app) {
+    std::string name = app.get_name();
+    for (const CLI::App* sub = &app;;) {
+        const std::vector<CLI::App*> named = sub->get_subcommands();  // those parsed
+        if (named.empty()) return name;
+        sub = named.front();
+        name += " " + sub->get_name();
+    }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     using namespace stencilref;
@@ -59,9 +83,9 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        // Usage errors: one line, exit 2 (CLI11 would exit 105 and friends).
-        std::fprintf(stderr, "stencilref: error: %s\n", e.what());
-        std::fprintf(stderr, "run 'stencilref --help' for usage\n");
+        // Usage errors: one line that says where the usage is, exit 2 (CLI11 would exit 105
+        // and friends).
+        printError(fmt::format("{} (see '{} --help')", e.what(), commandName(app)));
         return 2;
     }
 
@@ -69,12 +93,12 @@ int main(int argc, char** argv) {
         for (const cli::Command& command : commands)
             if (command.app->parsed()) return command.run();
     } catch (const Error& e) {
-        std::fprintf(stderr, "stencilref: error: %s\n", e.what());
+        printError(e.what());  // escaped already; escaping again changes nothing
         return 2;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "stencilref: error: %s\n", e.what());
+        printError(e.what());
         return 2;
     }
-    std::fprintf(stderr, "stencilref: error: no subcommand ran\n");
+    printError("no subcommand ran");
     return 2;
 }

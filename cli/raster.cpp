@@ -72,7 +72,7 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
     sub->add_option("--spp", options.spp,
                     "Samples per pixel (the same sub-pixel offsets as `trace`, averaged; AOVs from "
                     "the centre sample)")
-        ->check(CLI::Range(1, scenes::kMaxSpp))
+        ->check(integerIn(1, scenes::kMaxSpp))
         ->capture_default_str();
     addThreadsOption(*sub, options.threads,
                      "llvmpipe threads (sets LP_NUM_THREADS before the context)");

@@ -122,11 +122,11 @@ CLI::App* addTraceCommand(CLI::App& app, TraceOptions& options) {
     sub->add_option("--spp", options.config.spp,
                     "Samples per pixel (the offsets both renderers share; AOVs from the centre)")
         ->capture_default_str()
-        ->check(CLI::Range(1, scenes::kMaxSpp));
+        ->check(integerIn(1, scenes::kMaxSpp));
     sub->add_option("--max-depth", options.config.maxDepth,
                     "Mirror reflections per path; when spent a mirror shows its shaded surface")
         ->capture_default_str()
-        ->check(CLI::Range(0, scenes::kMaxMirrorDepth));
+        ->check(integerIn(0, scenes::kMaxMirrorDepth));
     addThreadsOption(*sub, options.config.threads, "Worker threads");
     addMemoryLimitOption(*sub, options.config.memoryLimit);
     sub->add_flag("--layers", options.config.layers,

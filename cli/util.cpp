@@ -4,9 +4,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
+#include <optional>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -14,6 +18,7 @@
 #include "cli/commands.h"
 #include "cli/json.h"
 #include "core/atomic_file.h"
+#include "core/error.h"
 #include "scenes/limits.h"
 
 namespace stencilref::cli {
@@ -44,10 +49,64 @@ CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& 
         description);
 }
 
+namespace {
+
+/// The whole of `text` as a number of type T (from_chars: no leading space, no hexadecimal, no
+/// trailing characters; one leading '+' allowed), or nothing. `outOfRange`, when given, says
+/// whether it is a number that T cannot hold (1e999, 1e-400, 2^63).
+template <typename T>
+std::optional<T> parseWhole(std::string_view text, bool* outOfRange = nullptr) {
+    if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+    T value{};
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    const bool whole = !text.empty() && end == text.data() + text.size();
+    if (outOfRange) *outOfRange = whole && ec == std::errc::result_out_of_range;
+    if (ec != std::errc() || !whole) return std::nullopt;
+    return value;
+}
+
+}  // namespace
+
+CLI::Validator integerIn(long long lo, long long hi) {
+    const std::string range = fmt::format("{}..{}", lo, hi);
+    return CLI::Validator(
+        [lo, hi, range](std::string& value) -> std::string {
+            const auto n = parseWhole<long long>(value);
+            if (n && *n >= lo && *n <= hi) return {};
+            return fmt::format("expected an integer in {}, got '{}'", range, value);
+        },
+        "INT in " + range);
+}
+
+CLI::Validator numberIn(double lo, double hi, bool positive) {
+    std::string expected, description;
+    if (std::isinf(hi)) {
+        expected = lo == 0.0 ? (positive ? "a positive number" : "a non-negative number")
+                             : fmt::format("a number {} {}", positive ? "above" : "at least",
+                                           formatNumber(lo));
+        description = lo == 0.0 ? (positive ? "POSITIVE" : "NONNEGATIVE") : expected;
+    } else {
+        const std::string range =
+            fmt::format("{}{}, {}]", positive ? "(" : "[", formatNumber(lo), formatNumber(hi));
+        expected = "a number in " + range;
+        description = "FLOAT in " + range;
+    }
+    return CLI::Validator(
+        [lo, hi, positive, expected](std::string& value) -> std::string {
+            // from_chars reads "nan" and "inf" too: both are refused by the range below.
+            bool outOfRange = false;
+            const auto x = parseWhole<double>(value, &outOfRange);
+            if (x && std::isfinite(*x) && (positive ? *x > lo : *x >= lo) && *x <= hi) return {};
+            return fmt::format("expected {}, got '{}'{}", expected, value,
+                               outOfRange ? ", beyond what a double holds" : "");
+        },
+        description);
+}
+
 CLI::Option* addThreadsOption(CLI::App& sub, int& threads, const std::string& what) {
     return sub.add_option("--threads", threads, what + " (0 = every core)")
         ->capture_default_str()
-        ->check(CLI::Range(0, scenes::kMaxThreads));
+        ->check(integerIn(0, scenes::kMaxThreads));
 }
 
 CLI::Option* addMemoryLimitOption(CLI::App& sub, std::uint64_t& limit) {
@@ -56,24 +115,31 @@ CLI::Option* addMemoryLimitOption(CLI::App& sub, std::uint64_t& limit) {
         .add_option_function<std::string>(
             "--memory-limit",
             [&limit](const std::string& text) {
-                std::size_t end = 0;
-                double value = 0.0;
-                try {
-                    value = std::stod(text, &end);
-                } catch (const std::exception&) {
-                    end = 0;
+                // A number (as from_chars reads it: no sign, space or hexadecimal), then an
+                // optional K, M, G or T, an optional i and an optional B.
+                std::string_view number = text;
+                if (!number.empty() && (number.back() == 'B' || number.back() == 'b'))
+                    number.remove_suffix(1);
+                const bool binary = !number.empty() && number.back() == 'i';
+                if (binary) number.remove_suffix(1);
+                int power = 0;
+                if (!number.empty()) {
+                    const auto last = static_cast<unsigned char>(number.back());
+                    const auto unit = std::string_view("KMGT").find(char(std::toupper(last)));
+                    if (unit != std::string_view::npos) {
+                        power = int(unit) + 1;
+                        number.remove_suffix(1);
+                    }
                 }
-                std::string unit = text.substr(end);
-                if (!unit.empty() && (unit.back() == 'B' || unit.back() == 'b')) unit.pop_back();
-                if (!unit.empty() && (unit.back() == 'i')) unit.pop_back();
-                const std::string units = "KMGT";
-                const std::size_t power =
-                    unit.empty() ? 0 : units.find(char(std::toupper((unsigned char)unit[0]))) + 1;
-                if (end == 0 || !(value > 0.0) || unit.size() > 1 || (power == 0 && !unit.empty()))
+                const auto value = parseWhole<double>(number);
+                if (!value || !std::isfinite(*value) || !(*value > 0.0) || (binary && power == 0))
                     throw CLI::ValidationError(
                         "--memory-limit",
                         "expected a size such as 8G, 512M or 1000000, got '" + text + "'");
-                const double bytes = value * std::pow(1024.0, double(power));
+                const double bytes = *value * std::pow(1024.0, double(power));
+                if (!(bytes >= 1.0))
+                    throw CLI::ValidationError("--memory-limit",
+                                               "'" + text + "' is less than one byte");
                 if (!(bytes < 1.8e19))
                     throw CLI::ValidationError("--memory-limit", "'" + text + "' is too large");
                 limit = std::uint64_t(bytes);

@@ -40,13 +40,15 @@ void printSummary(const validate::Report& report, const fs::path& out) {
     for (const validate::Row& row : report.rows) {
         ++counts[int(row.status)];
         if (row.status == validate::RowStatus::Pass) continue;
-        fmt::print("{:5} {} [{}] {}: {}\n", validate::rowStatusName(row.status), row.scene, row.set,
-                   row.variant, row.message);
+        // Names and messages come from the scene files: escaped, so each row stays one line.
+        fmt::print("{:5} {} [{}] {}: {}\n", validate::rowStatusName(row.status),
+                   escapeControlCharacters(row.scene), row.set,
+                   escapeControlCharacters(row.variant), escapeControlCharacters(row.message));
     }
     for (const validate::GoldenCheck& g : report.goldens)
         if (g.status != validate::RowStatus::Pass)
-            fmt::print("{:5} golden {} [{}]: {}\n", validate::rowStatusName(g.status), g.scene,
-                       g.set, g.message);
+            fmt::print("{:5} golden {} [{}]: {}\n", validate::rowStatusName(g.status),
+                       escapeControlCharacters(g.scene), g.set, escapeControlCharacters(g.message));
     fmt::print(
         "validate: {} rows: {} pass, {} fail, {} error; {:.1f} s (CPU {:.1f} s), slowest "
         "scene {} ({:.1f} s)\n",
@@ -82,7 +84,7 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
                     "Scenes in parallel; threads per job are the cores divided by the jobs "
                     "(0 = one job per core)")
         ->capture_default_str()
-        ->check(CLI::Range(0, scenes::kMaxThreads));
+        ->check(integerIn(0, scenes::kMaxThreads));
     addThreadsOption(*sub, o.threads, "Cores to use in all, divided among the jobs");
     sub->add_option("--shard", o.shard,
                     "Run only shard i of n (1-based; round-robin over the scenes sorted by path); "
@@ -90,7 +92,7 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
         ->type_name("i/n");
     sub->add_option("--spp", o.spp, "Samples per pixel of the references and the rasterizer")
         ->capture_default_str()
-        ->check(CLI::Range(1, scenes::kMaxSpp));
+        ->check(integerIn(1, scenes::kMaxSpp));
     sub->add_option("--only", o.only, "Only the scenes whose name matches GLOB (default: all)")
         ->type_name("GLOB");
     sub->add_option("--test", o.testDir,
@@ -101,7 +103,7 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
         ->check(CLI::ExistingDirectory);
     sub->add_option("--timeout", o.timeout, "Seconds a scene may take; 0 = no limit")
         ->capture_default_str()
-        ->check(CLI::Range(0.0, 1e6));
+        ->check(numberIn(0.0, 1e6));
     sub->add_option("--goldens", o.goldens,
                     "The golden references' folder (default: goldens/ beside each scene)")
         ->type_name("DIR");
@@ -138,7 +140,8 @@ int runValidate(const ValidateOptions& o) {
     const bool quiet = o.quiet || o.json == "-";
     if (!quiet && stderrIsTerminal())
         options.progress = [](int done, int total, const std::string& scene) {
-            fmt::print(stderr, "\rvalidate: {}/{} scenes ({})\x1b[K", done, total, scene);
+            fmt::print(stderr, "\rvalidate: {}/{} scenes ({})\x1b[K", done, total,
+                       escapeControlCharacters(scene));
             if (done == total) fmt::print(stderr, "\r\x1b[K");
         };
     const validate::Report report = validate::runSuite(options);

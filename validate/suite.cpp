@@ -131,19 +131,20 @@ compare::CompareConfig compareConfig(const Context& ctx, const scenes::Threshold
     return config;
 }
 
-/// The thresholds of `config` as compare's flags, where they differ from the defaults.
+/// The thresholds of `config` as compare's flags, where they differ from the defaults, each
+/// exactly (formatNumber): the command must reproduce the comparison, not a rounded one.
 std::string thresholdFlags(const compare::CompareConfig& config) {
     const compare::CompareConfig defaults;
     std::string flags;
     if (config.failThreshold != defaults.failThreshold)
-        flags += fmt::format(" --fail {:g}", config.failThreshold);
+        flags += " --fail " + formatNumber(config.failThreshold);
     if (config.warnThreshold != defaults.warnThreshold)
-        flags += fmt::format(" --warn {:g}", config.warnThreshold);
-    if (config.failPercent) flags += fmt::format(" --fail-percent {:g}", *config.failPercent);
+        flags += " --warn " + formatNumber(config.warnThreshold);
+    if (config.failPercent) flags += " --fail-percent " + formatNumber(*config.failPercent);
     if (config.edgeRadius != defaults.edgeRadius)
         flags += fmt::format(" --edge-radius {}", config.edgeRadius);
     if (config.edgeBudget != defaults.edgeBudget)
-        flags += fmt::format(" --edge-budget {:g}", config.edgeBudget);
+        flags += " --edge-budget " + formatNumber(config.edgeBudget);
     return flags;
 }
 
@@ -259,7 +260,8 @@ public:
             if (sets.empty()) sets.push_back(defaultSet());
             for (std::size_t s = 0; s < sets.size(); ++s) runSet(int(s), sets[s]);
         } catch (const TimedOut&) {
-            errorRow(fmt::format("over the time limit of {:g} s", m_ctx.options.timeoutSeconds));
+            errorRow(fmt::format("over the time limit of {} s",
+                                 formatNumber(m_ctx.options.timeoutSeconds)));
         } catch (const std::exception& e) {
             errorRow(e.what());
         }

@@ -106,7 +106,7 @@ TEST(Cli, BadSceneExitsTwoWithFilePointerAndMessage) {
     const CliRun r = run("info '" + path.string() + "'");
     EXPECT_EQ(r.status, 2);
     EXPECT_EQ(r.out, "stencilref: error: " + path.string() +
-                         ": /objects/2/mesh/size: expected 3 positive numbers at most 1e+06, got "
+                         ": /objects/2/mesh/size: expected 3 positive numbers at most 1e6, got "
                          "[1,-2,1]\n");
 }
 
@@ -265,7 +265,7 @@ TEST(Cli, TheMemoryLimitRefusesAFrameBeforeItIsMadeAndReadsSizes) {
     for (const char* command : {"trace ", "raster "}) {
         const CliRun r = run(command + scene + " --memory-limit 40K");
         EXPECT_EQ(r.status, 2) << r.out;
-        EXPECT_NE(r.out.find("over the memory limit of 40.0 KiB"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("over the memory limit of 40 KiB"), std::string::npos) << r.out;
         EXPECT_EQ(run(command + scene + " --memory-limit 1M").status, 0);
     }
     for (const char* bad : {"abc", "-1G", "12X", "0", "1e30T"}) {
