@@ -1,5 +1,7 @@
 // RAII owners for OSMesa and GL objects; every failure becomes a stencilref::Error with our text.
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <regex>
 #include <string>
@@ -9,6 +11,7 @@
 
 #include "core/error.h"
 #include "raster/detail/gl.h"
+#include "scenes/limits.h"
 
 namespace stencilref::raster::detail {
 namespace {
@@ -54,7 +57,7 @@ const char* framebufferStatusName(GLenum status) {
 
 }  // namespace
 
-void checkGlError(const std::string& where) {
+std::string takeGlErrors() {
     std::string errors;
     for (int i = 0; i < 16; ++i) {
         const GLenum e = glGetError();
@@ -62,6 +65,11 @@ void checkGlError(const std::string& where) {
         if (!errors.empty()) errors += ", ";
         errors += fmt::format("{} (0x{:04x})", glErrorName(e), unsigned(e));
     }
+    return errors;
+}
+
+void checkGlError(const std::string& where) {
+    const std::string errors = takeGlErrors();
     if (!errors.empty())
         throw Error("raster", fmt::format("OpenGL error after {}: {}", where, errors));
 }
@@ -200,6 +208,55 @@ Program::~Program() { glDeleteProgram(m_id); }
 
 int Program::uniform(const char* name) const { return glGetUniformLocation(m_id, name); }
 
+namespace {
+
+/// The bytes of one pixel of each Framebuffer attachment: RGBA32F, R32F, DEPTH24_STENCIL8.
+constexpr std::uint64_t kColourBytes = 16, kChannelBytes = 4, kDepthStencilBytes = 4;
+
+std::uint64_t pixels(int width, int height) {
+    return std::uint64_t(std::max(width, 0)) * std::uint64_t(std::max(height, 0));
+}
+
+}  // namespace
+
+std::string describeFramebuffer(int width, int height, int extraChannels) {
+    const std::uint64_t bytes =
+        pixels(width, height) *
+        (kColourBytes + kChannelBytes * std::uint64_t(std::max(extraChannels, 0)) +
+         kDepthStencilBytes);
+    const std::string channels =
+        extraChannels > 0 ? fmt::format(" + {} x R32F", extraChannels) : std::string();
+    return fmt::format("the {} x {} framebuffer (RGBA32F{} + DEPTH24_STENCIL8, {})", width, height,
+                       channels, scenes::formatBytes(bytes));
+}
+
+std::string describeAttachment(int width, int height, int extraChannels, int index) {
+    const std::uint64_t n = pixels(width, height);
+    if (index == 0)
+        return fmt::format("colour attachment 0 (RGBA32F, {})",
+                           scenes::formatBytes(n * kColourBytes));
+    if (index <= extraChannels)
+        return fmt::format("colour attachment {} (R32F, {})", index,
+                           scenes::formatBytes(n * kChannelBytes));
+    return fmt::format("the depth-stencil attachment (DEPTH24_STENCIL8, {})",
+                       scenes::formatBytes(n * kDepthStencilBytes));
+}
+
+std::string framebufferAllocationMessage(int width, int height, int extraChannels, int index,
+                                         const std::string& glErrors) {
+    return fmt::format("{} allocating {} of {}", glErrors,
+                       describeAttachment(width, height, extraChannels, index),
+                       describeFramebuffer(width, height, extraChannels));
+}
+
+std::string framebufferIncompleteMessage(int width, int height, int extraChannels, int index,
+                                         const std::string& status) {
+    const std::string framebuffer = describeFramebuffer(width, height, extraChannels);
+    if (index < 0) return fmt::format("{} is incomplete: {}", framebuffer, status);
+    return fmt::format("{} is incomplete: {}, {} was not allocated at {} x {}", framebuffer, status,
+                       describeAttachment(width, height, extraChannels, index), width, height);
+}
+
 Framebuffer::Framebuffer(int width, int height, int extraChannels)
     : m_width(width), m_height(height) {
     GLint maxSize = 0, maxAttachments = 0, maxDrawBuffers = 0;
@@ -214,39 +271,50 @@ Framebuffer::Framebuffer(int width, int height, int extraChannels)
         throw Error("raster",
                     fmt::format("{} colour attachments are needed, this GL has {}",
                                 1 + extraChannels, std::min(maxAttachments, maxDrawBuffers)));
+    // Each renderbuffer's storage is checked as it is allocated, so that an out-of-memory error
+    // names the attachment that did not fit.
+    const auto allocate = [&](int index, GLuint renderbuffer, GLenum format, GLenum attachment) {
+        glBindRenderbuffer(GL_RENDERBUFFER, renderbuffer);
+        glRenderbufferStorage(GL_RENDERBUFFER, format, width, height);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachment, GL_RENDERBUFFER, renderbuffer);
+        const std::string errors = takeGlErrors();
+        if (errors.empty()) return;
+        release();
+        throw Error("raster",
+                    framebufferAllocationMessage(width, height, extraChannels, index, errors));
+    };
     glGenFramebuffers(1, &m_fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, m_fbo);
     glGenRenderbuffers(1, &m_colour);
-    glBindRenderbuffer(GL_RENDERBUFFER, m_colour);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, width, height);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m_colour);
     m_extra.resize(std::size_t(extraChannels));
     if (extraChannels > 0) glGenRenderbuffers(extraChannels, m_extra.data());
-    for (int i = 0; i < extraChannels; ++i) {
-        glBindRenderbuffer(GL_RENDERBUFFER, m_extra[std::size_t(i)]);
-        glRenderbufferStorage(GL_RENDERBUFFER, GL_R32F, width, height);
-        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GLenum(GL_COLOR_ATTACHMENT1 + i), GL_RENDERBUFFER,
-                                  m_extra[std::size_t(i)]);
-    }
     glGenRenderbuffers(1, &m_depthStencil);
-    glBindRenderbuffer(GL_RENDERBUFFER, m_depthStencil);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, width, height);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
-                              m_depthStencil);
-    try {
-        checkGlError(fmt::format("allocating a {} x {} framebuffer", width, height));
-    } catch (...) {
-        release();
-        throw;
-    }
+    allocate(0, m_colour, GL_RGBA32F, GL_COLOR_ATTACHMENT0);
+    for (int i = 0; i < extraChannels; ++i)
+        allocate(1 + i, m_extra[std::size_t(i)], GL_R32F, GLenum(GL_COLOR_ATTACHMENT1 + i));
+    allocate(1 + extraChannels, m_depthStencil, GL_DEPTH24_STENCIL8, GL_DEPTH_STENCIL_ATTACHMENT);
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
+        const int index = findMissizedAttachment();
         release();
-        throw Error("raster", fmt::format("the RGBA32F + {} x R32F + DEPTH24_STENCIL8 framebuffer "
-                                          "is incomplete: {}",
-                                          extraChannels, framebufferStatusName(status)));
+        throw Error("raster", framebufferIncompleteMessage(width, height, extraChannels, index,
+                                                           framebufferStatusName(status)));
     }
     bind();
+}
+
+int Framebuffer::findMissizedAttachment() {
+    std::vector<GLuint> renderbuffers{m_colour};
+    renderbuffers.insert(renderbuffers.end(), m_extra.begin(), m_extra.end());
+    renderbuffers.push_back(m_depthStencil);
+    for (std::size_t i = 0; i < renderbuffers.size(); ++i) {
+        GLint w = 0, h = 0;
+        glBindRenderbuffer(GL_RENDERBUFFER, renderbuffers[i]);
+        glGetRenderbufferParameteriv(GL_RENDERBUFFER, GL_RENDERBUFFER_WIDTH, &w);
+        glGetRenderbufferParameteriv(GL_RENDERBUFFER, GL_RENDERBUFFER_HEIGHT, &h);
+        if (w != m_width || h != m_height) return int(i);
+    }
+    return -1;
 }
 
 Framebuffer::~Framebuffer() { release(); }

@@ -2,12 +2,46 @@
 
 #include "raster/detail/gpu_scene.h"
 
+#include <algorithm>
+#include <cstdint>
+#include <string>
+
+#include <fmt/format.h>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "core/error.h"
 #include "raster/raster.h"
+#include "scenes/limits.h"
+#include "scenes/texture.h"
 
 namespace stencilref::raster::detail {
+
+namespace {
+
+/// The bytes of one vertex (position, normal, uv) and one triangle in the GL buffers.
+constexpr std::uint64_t kVertexBytes = 8 * sizeof(float), kTriangleBytes = sizeof(glm::uvec3);
+/// The bytes of one RGB32F texel.
+constexpr std::uint64_t kTexelBytes = 3 * sizeof(float);
+
+}  // namespace
+
+std::string textureUploadMessage(const scenes::Material& material, const std::string& glErrors) {
+    const scenes::Texture& t = *material.texture;
+    const std::string file = t.path.empty() ? std::string() : fmt::format(" '{}'", t.path.string());
+    const std::uint64_t bytes =
+        std::uint64_t(std::max(t.width, 0)) * std::uint64_t(std::max(t.height, 0)) * kTexelBytes;
+    return fmt::format("{} uploading the texture{} of material '{}' ({} x {} RGB32F texels, {})",
+                       glErrors, file, material.name, t.width, t.height,
+                       scenes::formatBytes(bytes));
+}
+
+std::string meshUploadMessage(const scenes::Object& object, const std::string& glErrors) {
+    const scenes::Mesh& m = object.mesh;
+    return fmt::format(
+        "{} uploading the mesh of object '{}' ({} vertices, {} triangles, {})", glErrors,
+        object.name, m.vertexCount(), m.triangleCount(),
+        scenes::formatBytes(m.vertexCount() * kVertexBytes + m.triangleCount() * kTriangleBytes));
+}
 
 GpuScene::GpuScene(const scenes::Scene& scene)
     : m_scene(scene),
@@ -72,8 +106,9 @@ void GpuScene::uploadMeshes() {
                      GL_STATIC_DRAW);
         gpu.indexCount = GLsizei(mesh.triangles.size() * 3);
         m_meshes.push_back(gpu);
+        if (const std::string errors = takeGlErrors(); !errors.empty())
+            throw Error("raster", meshUploadMessage(object, errors));
     }
-    checkGlError("uploading meshes");
 }
 
 void GpuScene::uploadTextures() {
@@ -88,6 +123,10 @@ void GpuScene::uploadTextures() {
             // Linear float texels, bottom row first: GL's order, uploaded as they are.
             glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, t.width, t.height, 0, GL_RGB, GL_FLOAT,
                          t.texels.data());
+            if (const std::string errors = takeGlErrors(); !errors.empty()) {
+                glDeleteTextures(1, &texture);
+                throw Error("raster", textureUploadMessage(material, errors));
+            }
             const GLint filter =
                 material.filter == scenes::Filter::Nearest ? GL_NEAREST : GL_LINEAR;
             const GLint wrap = material.wrap == scenes::Wrap::Repeat ? GL_REPEAT : GL_CLAMP_TO_EDGE;
@@ -100,7 +139,7 @@ void GpuScene::uploadTextures() {
         }
         m_textures.push_back(texture);
     }
-    checkGlError("uploading textures");
+    checkGlError("setting the textures' parameters");
 }
 
 void GpuScene::setSceneUniforms() {

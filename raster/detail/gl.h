@@ -21,6 +21,10 @@
 
 namespace stencilref::raster::detail {
 
+/// Every pending GL error by name and code ("GL_OUT_OF_MEMORY (0x0505)", joined by ", "), which
+/// clears them; empty when there is none.
+std::string takeGlErrors();
+
 /// Throws stencilref::Error naming `where` and every pending GL error (GL_INVALID_ENUM, ...).
 void checkGlError(const std::string& where);
 
@@ -64,9 +68,27 @@ private:
     unsigned m_id = 0;
 };
 
+/// "the 640 x 480 framebuffer (RGBA32F + 7 x R32F + DEPTH24_STENCIL8, 22.3 MiB)": a
+/// Framebuffer's size, attachments and memory, for messages.
+std::string describeFramebuffer(int width, int height, int extraChannels);
+/// "colour attachment 3 (R32F, 1.2 MiB)", "the depth-stencil attachment (DEPTH24_STENCIL8, 1.2
+/// MiB)": attachment `index` of a Framebuffer (0 the RGBA32F colour, 1..extraChannels the R32F
+/// ones, extraChannels + 1 the depth-stencil renderbuffer), for messages.
+std::string describeAttachment(int width, int height, int extraChannels, int index);
+/// The message of GL errors `glErrors` (takeGlErrors) while allocating attachment `index` of a
+/// Framebuffer: the errors, the attachment and the framebuffer with their sizes.
+std::string framebufferAllocationMessage(int width, int height, int extraChannels, int index,
+                                         const std::string& glErrors);
+/// The message of a Framebuffer that GL finds incomplete with `status`
+/// ("GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT"): the framebuffer with its size, and attachment
+/// `index` when one is known to be at fault (-1: none is).
+std::string framebufferIncompleteMessage(int width, int height, int extraChannels, int index,
+                                         const std::string& status);
+
 /// A framebuffer object: one RGBA32F colour attachment (index 0), `extraChannels` R32F
 /// attachments (1..n) and a DEPTH24_STENCIL8 renderbuffer. Throws stencilref::Error when
-/// incomplete or larger than GL allows.
+/// larger than GL allows, when GL cannot allocate an attachment, or when incomplete; the
+/// message names the framebuffer's size and the attachment.
 class Framebuffer {
 public:
     Framebuffer(int width, int height, int extraChannels);
@@ -88,6 +110,9 @@ public:
 
 private:
     void release();
+    /// The index (describeAttachment's) of the first attachment whose renderbuffer is not
+    /// m_width x m_height, or -1.
+    int findMissizedAttachment();
 
     int m_width;
     int m_height;

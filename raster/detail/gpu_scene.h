@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -35,6 +36,13 @@ struct DrawParams {
     std::array<float, kDrawAovCount> aov{};
 };
 
+/// The message of GL errors `glErrors` (takeGlErrors) while uploading `material`'s texture: the
+/// errors, the texture's file (when it has one), the material and the texels' size and memory.
+std::string textureUploadMessage(const scenes::Material& material, const std::string& glErrors);
+/// The message of GL errors `glErrors` while uploading the vertex and index buffers of `object`:
+/// the errors, the object's name, its vertex and triangle counts and the buffers' memory.
+std::string meshUploadMessage(const scenes::Object& object, const std::string& glErrors);
+
 /// The surface program and the scene's buffers and textures. Built and used with the OSMesa
 /// context current; the scene must outlive it.
 class GpuScene {
@@ -42,7 +50,7 @@ public:
     /// Compiles the surface program, uploads every object's mesh and every material's texture
     /// and sets the uniforms fixed for the scene (ambient, lights). The scene must be valid
     /// (scenes::validateScene) with at most kMaxLights lights. Throws stencilref::Error when GL
-    /// fails.
+    /// fails, naming the mesh or texture that did not fit.
     explicit GpuScene(const scenes::Scene& scene);
     ~GpuScene();
     GpuScene(const GpuScene&) = delete;
