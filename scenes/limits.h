@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace stencilref::scenes {
@@ -20,6 +21,24 @@ inline constexpr double kMaxCoordinate = 1e6;
 inline constexpr double kMaxColour = 1e4;
 /// The most divisions on a side of a grid, and segments of a sphere.
 inline constexpr int kMaxDivisions = 4096;
+
+/// The largest far / near ratio of a camera. The rasterizer's depth buffer is DEPTH24_STENCIL8,
+/// 24-bit fixed point (GL 3.3 core has no glClipControl, so no reversed-Z float buffer): at view
+/// depth z it tells apart surfaces about 2^-24 * z^2 / near apart, at the far plane 2^-24 *
+/// far / near of the depth. docs/limits.md gives the measurement behind the bound.
+inline constexpr double kMaxFarNearRatio = 3e4;
+/// Why a camera with these clip depths is refused (far / near beyond kMaxFarNearRatio, allowing
+/// for their rounding to float), with the accepted range; nullopt when it is accepted.
+std::optional<std::string> farNearRatioProblem(double nearClip, double farClip);
+
+/// The smallest angle one pixel of the camera may span, in radians (2 tan(fov_y / 2) / height).
+/// Below it the renderers' float ray directions and vertex transforms, whose rounding is about
+/// 1e-7 radians, move a pixel's content by a sizeable part of a pixel, each differently
+/// (docs/limits.md gives the measurement).
+inline constexpr double kMinPixelAngle = 1e-5;
+/// Why a camera of this vertical field of view (degrees) and height (pixels) is refused (a pixel
+/// spans less than kMinPixelAngle), with the accepted range; nullopt when it is accepted.
+std::optional<std::string> pixelAngleProblem(double fovYDeg, int height);
 
 /// The most worker threads any option (`--threads`, `--jobs`) asks for; 0 there means every
 /// core.

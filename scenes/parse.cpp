@@ -207,6 +207,18 @@ Camera readCamera(const Reader& r, const json& j) {
     if (!(c.farClip > c.nearClip))
         r.fail(at(p, "far"), fmt::format("expected a number greater than near ({}), got {}",
                                          c.nearClip, c.farClip));
+    // The ratio is blamed on the key the file gives (far when it gives both); the values are
+    // the file's, not their float roundings.
+    const double nearClip = j.contains("near") ? j["near"].get<double>() : double(c.nearClip);
+    const double farClip = j.contains("far") ? j["far"].get<double>() : double(c.farClip);
+    if (const auto problem = farNearRatioProblem(nearClip, farClip))
+        r.fail(at(p, j.contains("far") || !j.contains("near") ? "far" : "near"), *problem);
+    // The pixel's angle is blamed on the field of view unless the file gives only the height.
+    const double fovYDeg =
+        j.contains("fov_y_deg") ? j["fov_y_deg"].get<double>() : double(c.fovYDeg);
+    if (const auto problem = pixelAngleProblem(fovYDeg, c.height))
+        r.fail(at(p, j.contains("fov_y_deg") || !j.contains("height") ? "fov_y_deg" : "height"),
+               *problem);
     return c;
 }
 

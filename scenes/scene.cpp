@@ -178,6 +178,10 @@ void validateScene(const Scene& scene, const std::string& where) {
         throw Error(where, "/camera/far",
                     fmt::format("expected a finite number greater than near ({}), got {}",
                                 c.nearClip, c.farClip));
+    if (const auto problem = farNearRatioProblem(c.nearClip, c.farClip))
+        throw Error(where, "/camera/far", *problem);
+    if (const auto problem = pixelAngleProblem(c.fovYDeg, c.height))
+        throw Error(where, "/camera/fov_y_deg", *problem);
     const glm::vec3 view = c.target - c.eye;
     const float viewLength = glm::length(view);
     if (!(viewLength > 1e-6f * std::max(1.0f, glm::length(c.eye))))
@@ -262,6 +266,34 @@ void MemoryBudget::reserve(std::uint64_t bytes, const std::string& file, const s
                         "exceeds the memory limit of {}",
                         what, formatBytes(bytes), formatBytes(m_reserved), formatBytes(m_limit)));
     m_reserved += bytes;
+}
+
+std::optional<std::string> farNearRatioProblem(double nearClip, double farClip) {
+    // 1e-6: a ratio written exactly at the bound stays accepted after near and far become floats.
+    const double ratio = farClip / nearClip;
+    if (!(ratio > kMaxFarNearRatio * (1.0 + 1e-6))) return std::nullopt;
+    return fmt::format(
+        "far / near is {:g}, more than {:g}: the rasterizer's 24-bit depth buffer "
+        "cannot order surfaces over that range; expected far / near at most {:g} "
+        "(near >= {:g} for this far, or far <= {:g} for this near)",
+        ratio, kMaxFarNearRatio, kMaxFarNearRatio, farClip / kMaxFarNearRatio,
+        nearClip * kMaxFarNearRatio);
+}
+
+std::optional<std::string> pixelAngleProblem(double fovYDeg, int height) {
+    const double pi = std::acos(-1.0);
+    const double angle = 2.0 * std::tan(fovYDeg * pi / 360.0) / double(height);
+    // 1e-6: a field of view written at the bound stays accepted after it becomes a float.
+    if (!(angle < kMinPixelAngle * (1.0 - 1e-6))) return std::nullopt;
+    const double smallestFov = 360.0 / pi * std::atan(kMinPixelAngle * double(height) / 2.0);
+    const double largestHeight = std::floor(2.0 * std::tan(fovYDeg * pi / 360.0) / kMinPixelAngle);
+    return fmt::format(
+        "a pixel spans {:g} radians (2 tan(fov_y_deg / 2) / height), less than {:g}: "
+        "the renderers' float rays and vertices cannot place its content alike; "
+        "expected fov_y_deg >= {:g} for this height ({}){}",
+        angle, kMinPixelAngle, smallestFov, height,
+        largestHeight >= 1.0 ? fmt::format(", or height <= {:g} for this fov_y_deg", largestHeight)
+                             : std::string());
 }
 
 void checkRenderLimits(const RenderLimits& limits) {

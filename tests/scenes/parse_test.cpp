@@ -184,6 +184,109 @@ TEST(SceneFormat, DegenerateCamerasAreRefused) {
     expectError(j, "/camera/far", "expected a number greater than near (10), got 5");
 }
 
+TEST(SceneFormat, FarOverNearPastTheDepthBuffersRangeIsRefusedAtTheKeyTheFileGives) {
+    ASSERT_EQ(kMaxFarNearRatio, 3e4);
+    // Both given: far is blamed (as for far <= near); 1e9 / 1e-9 = 1e18, 1e9 / 3e4 = 33333.3,
+    // 1e-9 * 3e4 = 3e-5.
+    json j = validScene();
+    j["camera"]["near"] = 1e-9;
+    j["camera"]["far"] = 1e9;
+    expectError(j, "/camera/far",
+                "far / near is 1e+18, more than 30000: the rasterizer's 24-bit depth buffer "
+                "cannot order surfaces over that range; expected far / near at most 30000 "
+                "(near >= 33333.3 for this far, or far <= 3e-05 for this near)");
+    // Only near given, far the default 1000: near is blamed.
+    j = validScene();
+    j["camera"]["near"] = 1e-9;
+    expectError(j, "/camera/near",
+                "far / near is 1e+12, more than 30000: the rasterizer's 24-bit depth buffer "
+                "cannot order surfaces over that range; expected far / near at most 30000 "
+                "(near >= 0.0333333 for this far, or far <= 3e-05 for this near)");
+    // Only far given, near the default 0.05: far is blamed; 1e9 / 0.05 = 2e10, 0.05 * 3e4 = 1500.
+    j = validScene();
+    j["camera"]["far"] = 1e9;
+    expectError(j, "/camera/far",
+                "far / near is 2e+10, more than 30000: the rasterizer's 24-bit depth buffer "
+                "cannot order surfaces over that range; expected far / near at most 30000 "
+                "(near >= 33333.3 for this far, or far <= 1500 for this near)");
+    // Just past the bound is refused; at the bound, and the defaults (2e4), are accepted.
+    j = validScene();
+    j["camera"]["near"] = 0.0333;
+    j["camera"]["far"] = 1000;
+    EXPECT_THROW(parse(j), Error);
+    j["camera"]["near"] = 0.05;
+    j["camera"]["far"] = 1500;
+    EXPECT_NO_THROW(parse(j));
+    j["camera"]["near"] = 1e-9;
+    j["camera"]["far"] = 3e-5;
+    EXPECT_NO_THROW(parse(j));
+    EXPECT_NO_THROW(parse(validScene()));
+}
+
+TEST(SceneFormat, AFieldOfViewWhosePixelsSpanTooSmallAnAngleIsRefused) {
+    ASSERT_EQ(kMinPixelAngle, 1e-5);
+    // 0.01 degrees over 48 rows: 2 tan(0.005°) / 48 = 3.6361e-6 radians a pixel. The smallest
+    // field of view for 48 rows is 2 atan(24e-5) = 0.027502°; the most rows for 0.01° are
+    // floor(2 tan(0.005°) / 1e-5) = 17.
+    json j = validScene();
+    j["camera"]["fov_y_deg"] = 0.01;
+    expectError(j, "/camera/fov_y_deg",
+                "a pixel spans 3.6361e-06 radians (2 tan(fov_y_deg / 2) / height), less than "
+                "1e-05: the renderers' float rays and vertices cannot place its content alike; "
+                "expected fov_y_deg >= 0.027502 for this height (48), or height <= 17 for this "
+                "fov_y_deg");
+    // Too small for any height: no height is offered. 2 tan(5e-7°) / 48 = 3.6361e-10.
+    j["camera"]["fov_y_deg"] = 1e-6;
+    expectError(j, "/camera/fov_y_deg",
+                "a pixel spans 3.6361e-10 radians (2 tan(fov_y_deg / 2) / height), less than "
+                "1e-05: the renderers' float rays and vertices cannot place its content alike; "
+                "expected fov_y_deg >= 0.027502 for this height (48)");
+    // Only the height given (fov the default 50°): the height is blamed. 2 tan(25°) / 16384 =
+    // 5.69e-5 admits it; 0.1° over 16384 rows is 1.06526e-7.
+    j = validScene();
+    j["camera"]["height"] = 16384;
+    EXPECT_NO_THROW(parse(j));
+    j["camera"]["fov_y_deg"] = 0.1;
+    expectError(j, "/camera/fov_y_deg",
+                "a pixel spans 1.06526e-07 radians (2 tan(fov_y_deg / 2) / height), less than "
+                "1e-05: the renderers' float rays and vertices cannot place its content alike; "
+                "expected fov_y_deg >= 9.36643 for this height (16384), or height <= 174 for "
+                "this fov_y_deg");
+    // At the bound it is accepted, just below refused.
+    j = validScene();
+    j["camera"]["fov_y_deg"] = 0.027502;
+    EXPECT_NO_THROW(parse(j));
+    j["camera"]["fov_y_deg"] = 0.0275;
+    EXPECT_THROW(parse(j), Error);
+}
+
+TEST(ValidateScene, APixelAngleBelowTheBoundIsRefusedInASceneBuiltInCode) {
+    Scene scene = parse(validScene());
+    scene.camera.fovYDeg = 0.01f;
+    try {
+        validateScene(scene, "built in code");
+        ADD_FAILURE() << "0.01 degrees over 48 rows was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/camera/fov_y_deg");
+        EXPECT_EQ(e.message().rfind("a pixel spans 3.6361e-06 radians", 0), 0u) << e.message();
+    }
+}
+
+TEST(ValidateScene, FarOverNearPastTheBoundIsRefusedInASceneBuiltInCode) {
+    Scene scene = parse(validScene());
+    scene.camera.nearClip = 1e-9f;  // far 1000: 1e12
+    try {
+        validateScene(scene, "built in code");
+        ADD_FAILURE() << "far / near = 1e12 was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/camera/far");
+        EXPECT_EQ(e.message(),
+                  "far / near is 1e+12, more than 30000: the rasterizer's 24-bit depth buffer "
+                  "cannot order surfaces over that range; expected far / near at most 30000 "
+                  "(near >= 0.0333333 for this far, or far <= 3e-05 for this near)");
+    }
+}
+
 TEST(SceneFormat, UnknownEnumerationsListTheValidValues) {
     json j = validScene();
     j["objects"][2]["mesh"]["type"] = "cube";
