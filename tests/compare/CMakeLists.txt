@@ -1,10 +1,13 @@
-# compare tests: synthetic pairs with known differences, the CLI, the bundled scenes end to end.
+# compare tests: synthetic pairs with known differences, the CLI, the bundled scenes end to end,
+# the accepted extremes rendered both ways.
 stencilref_add_test(compare
     cli_test.cpp
     diagnosis_test.cpp
     e2e_test.cpp
+    extremes_test.cpp
     hints_test.cpp
     metrics_test.cpp
 )
-target_link_libraries(compare_test PRIVATE stencilref::compare OpenImageIO::OpenImageIO
+target_link_libraries(compare_test PRIVATE stencilref::compare stencilref::raster
+    stencilref::raytrace OpenImageIO::OpenImageIO
     nlohmann_json::nlohmann_json)
