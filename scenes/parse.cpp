@@ -231,10 +231,12 @@ Camera readCamera(const Reader& r, const json& j) {
     if (j.contains("up")) c.up = r.point(j["up"], at(p, "up"));
     // The renderers hold the camera in single precision: a value that rounds to a refused one
     // there is refused too, saying so, and every message quotes the numbers as written.
+    double fovValue = c.fovYDeg;
     if (j.contains("fov_y_deg")) {
         const std::string q = at(p, "fov_y_deg");
         const std::string expected = "a number of degrees in [1e-6, 180)";
         const double fov = r.number(j["fov_y_deg"], q, 1e-6, 180.0, expected);
+        fovValue = fov;
         c.fovYDeg = float(fov);
         if (!(c.fovYDeg < 180.0f))
             r.fail(q, fmt::format("expected {}, got {}{}", expected, r.shown(j["fov_y_deg"], q),
@@ -267,6 +269,14 @@ Camera readCamera(const Reader& r, const json& j) {
                            r.shown(j["far"], at(p, "far")),
                            rounded ? ", the same number as near in single precision" : ""));
     }
+    // The ratio is blamed on the key the file gives (far when it gives both); the values are
+    // the file's, not their float roundings.
+    if (const auto problem = farNearRatioProblem(nearValue, farValue))
+        r.fail(at(p, j.contains("far") || !j.contains("near") ? "far" : "near"), *problem);
+    // The pixel's angle is blamed on the field of view unless the file gives only the height.
+    if (const auto problem = pixelAngleProblem(fovValue, c.height))
+        r.fail(at(p, j.contains("fov_y_deg") || !j.contains("height") ? "fov_y_deg" : "height"),
+               *problem);
     return c;
 }
 
