@@ -52,12 +52,12 @@ add_subdirectory(compare)
 add_subdirectory(validate)
 add_subdirectory(cli)
 add_subdirectory(examples)
+# The fuzz harnesses: run by the fuzzers (STENCILREF_FUZZ) and by the test of their findings.
+if(STENCILREF_BUILD_TESTS OR STENCILREF_FUZZ)
+    add_subdirectory(fuzz)
+endif()
 
 if(STENCILREF_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
-endif()
-
-if(STENCILREF_FUZZ)
-    add_subdirectory(fuzz)
 endif()

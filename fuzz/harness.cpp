@@ -1,0 +1,188 @@
+#include "fuzz/harness.h"
+
+#include <unistd.h>
+
+#include <bit>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "compare/compare.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "scenes/meshes.h"
+#include "scenes/scenes.h"
+#include "validate/report.h"
+
+namespace stencilref::fuzz {
+
+namespace {
+
+/// The folder of this process's scratch files (created once, under the system's temp folder).
+const std::filesystem::path& scratchDir() {
+    static const std::filesystem::path dir = [] {
+        std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                  ("stencilref-fuzz-" + std::to_string(::getpid()));
+        std::filesystem::create_directories(d);
+        return d;
+    }();
+    return dir;
+}
+
+/// The harness's own failure, or a broken invariant of the code under test: a finding either
+/// way, reported as libFuzzer reports a crash.
+[[noreturn]] void fail(const std::string& why) {
+    std::fprintf(stderr, "fuzz harness: %s\n", why.c_str());
+    std::abort();
+}
+
+/// Writes the bytes to scratchDir()/name (replacing it) and returns its path.
+std::filesystem::path writeScratch(const std::string& name, Input bytes) {
+    const std::filesystem::path path = scratchDir() / name;
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    out.close();
+    if (!out) fail("cannot write " + path.string());
+    return path;
+}
+
+/// Writes image bytes to scratchDir()/<stem>.exr when they start with OpenEXR's magic number,
+/// else to <stem>.png (OpenImageIO tries its other readers on a file its PNG reader refuses, as
+/// it does for a texture of the wrong extension).
+std::filesystem::path writeImageScratch(const std::string& stem, Input bytes) {
+    constexpr std::uint8_t kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+    const bool exr = bytes.size() >= 4 && std::memcmp(bytes.data(), kExrMagic, 4) == 0;
+    return writeScratch(stem + (exr ? ".exr" : ".png"), bytes);
+}
+
+bool sameBytes(double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+/// Checks BandComparison's promise: what compare() gives for a reference without the AOVs.
+void checkBandsAgree(const compare::CompareResult& bands, const compare::CompareResult& whole) {
+    const compare::Metrics& b = bands.metrics;
+    const compare::Metrics& w = whole.metrics;
+    const bool agree =
+        bands.status == whole.status && bands.reason == whole.reason && b.pixels == w.pixels &&
+        b.finitePixels == w.finitePixels && b.pixelsOverWarn == w.pixelsOverWarn &&
+        b.pixelsOverFail == w.pixelsOverFail && b.nonfinitePixels == w.nonfinitePixels &&
+        sameBytes(b.meanError, w.meanError) && sameBytes(b.rmse, w.rmse) &&
+        sameBytes(b.maxError.value, w.maxError.value) && sameBytes(b.p50, w.p50) &&
+        sameBytes(b.p95, w.p95) && sameBytes(b.p99, w.p99) && bands.classMap == whole.classMap;
+    if (!agree)
+        fail("the comparison in bands differs from compare(): " +
+             std::string(compare::statusName(bands.status)) + " (" + bands.reason + ") vs. " +
+             compare::statusName(whole.status) + " (" + whole.reason + ")");
+}
+
+}  // namespace
+
+void runScene(Input input) {
+    const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
+    scenes::LoadOptions options;
+    options.memoryLimit = 256ull << 20;  // meshes and textures larger than this are refused
+    try {
+        const scenes::Scene scene =
+            scenes::parseScene(text, STENCILREF_FUZZ_SCENES_DIR "/fuzz.json", options);
+        (void)scene.triangleCount();
+    } catch (const Error&) {
+    }
+}
+
+void runObj(Input input) {
+    const std::filesystem::path path = writeScratch("mesh.obj", input);
+    try {
+        const scenes::Mesh mesh = scenes::loadObj(path, "fuzz.json", "/objects/0/mesh");
+        (void)mesh.triangleCount();
+    } catch (const Error&) {
+    }
+}
+
+void runImage(Input input) {
+    const std::filesystem::path path = writeImageScratch("image", input);
+    try {
+        (void)readImageHeader(path, "texture");
+    } catch (const Error&) {
+    }
+    try {
+        const Image image = readImage(path, 512, "texture");
+        (void)image.pixelCount();
+    } catch (const Error&) {
+    }
+}
+
+void runReport(Input input) {
+    const std::filesystem::path path = writeScratch("report.json", input);
+    try {
+        const validate::Report report = validate::readReportJson(path);
+        (void)report.rows.size();
+    } catch (const Error&) {
+    }
+}
+
+void runCompare(Input input) {
+    constexpr int kMaxSide = 64;
+    // Bands smaller than the seeds' 12 rows, so that a pair takes several, the last one short.
+    constexpr int kBandRows = 5;
+    if (input.size() < 4) return;
+    const std::uint32_t length = std::uint32_t(input[0]) | std::uint32_t(input[1]) << 8 |
+                                 std::uint32_t(input[2]) << 16 | std::uint32_t(input[3]) << 24;
+    const Input images = input.subspan(4);
+    const std::size_t split = std::size_t(length) % (images.size() + 1);
+    const std::filesystem::path refPath = writeImageScratch("reference", images.first(split));
+    const std::filesystem::path testPath = writeImageScratch("test", images.subspan(split));
+
+    compare::CompareConfig config;
+    config.threads = 1;          // the result is the same whatever the count
+    config.keepClassMap = true;  // as `--class FILE` asks, for makeClassMap
+    config.referenceName = refPath.string();
+    config.testName = testPath.string();
+    try {
+        std::optional<compare::CompareResult> bands;
+        {
+            ImageReader refReader(refPath, kMaxSide, "image");
+            ImageReader testReader(testPath, kMaxSide, "image");
+            const auto header = [](const ImageReader& r) {
+                return compare::ImageHeader{r.width(), r.height(), r.channelNames(), r.metadata()};
+            };
+            const compare::ImageHeader refHeader = header(refReader);
+            const compare::ImageHeader testHeader = header(testReader);
+            if (!compare::canDiagnose(refHeader.channels)) {
+                compare::BandComparison comparison(refHeader, testHeader, config);
+                Image refBand = refReader.makeBand(kBandRows);
+                Image testBand = testReader.makeBand(kBandRows);
+                for (int y = 0; y < refHeader.height;) {
+                    const int rows = refReader.readRows(y, refBand);
+                    if (testReader.readRows(y, testBand) != rows)
+                        fail("the two readers gave different row counts");
+                    comparison.addRows(refBand, testBand, y, rows);
+                    y += rows;
+                }
+                bands = comparison.finish();
+            }
+        }
+        const Image reference = readImage(refPath, kMaxSide, "image");
+        const Image test = readImage(testPath, kMaxSide, "image");
+        const compare::CompareResult whole = compare::compare(reference, test, config);
+        if (bands) checkBandsAgree(*bands, whole);
+        (void)compare::makeDiffMap(reference, test, config, 1.0);
+        (void)compare::makeClassMap(reference, whole);
+    } catch (const Error&) {
+    }
+}
+
+std::span<const Harness> harnesses() {
+    static constexpr Harness kHarnesses[] = {
+        {"scene", runScene},   {"obj", runObj},         {"image", runImage},
+        {"report", runReport}, {"compare", runCompare},
+    };
+    return kHarnesses;
+}
+
+}  // namespace stencilref::fuzz
