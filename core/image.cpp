@@ -384,6 +384,55 @@ void writeImage(const Image& image, const std::filesystem::path& path) {
 
 namespace {
 
+/// Checks the attribute sizes of an OpenEXR file's headers against the file's size, before
+/// OpenEXR reads them: it allocates the size an attribute declares before reading its value, so
+/// a 10 KB file declaring a 1.3 GB attribute cost an allocation of 1.3 GB per open (ten seconds
+/// under AddressSanitizer; found by fuzzing). The layout is the OpenEXR file format's: magic
+/// number, version and flags (bit 12: multi-part), then per header `name\0 type\0 int32 size
+/// value` until an empty name, multi-part headers ending with one more empty name. Files of
+/// another format, and headers this cannot follow, are left to OpenImageIO to judge.
+void checkExrAttributeSizes(const std::filesystem::path& path, const std::string& file,
+                            const char* what) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char start[8] = {};
+    constexpr unsigned char kMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+    if (!in.read(reinterpret_cast<char*>(start), 8) || std::memcmp(start, kMagic, 4) != 0) return;
+    const bool multiPart = (start[5] & 0x10) != 0;
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (ec) return;
+    // A name or type of at most 255 characters and its terminating zero.
+    const auto readName = [&in](std::string& name) {
+        name.clear();
+        for (char c; in.get(c);) {
+            if (c == '\0') return true;
+            if (name.size() == 255) return false;
+            name += c;
+        }
+        return false;
+    };
+    std::string name, type;
+    for (bool header = true; header;) {
+        for (;;) {
+            if (!readName(name)) return;
+            if (name.empty()) break;  // the end of this header
+            unsigned char bytes[4];
+            if (!readName(type) || !in.read(reinterpret_cast<char*>(bytes), 4)) return;
+            const std::int64_t declared =
+                std::int32_t(std::uint32_t(bytes[0]) | std::uint32_t(bytes[1]) << 8 |
+                             std::uint32_t(bytes[2]) << 16 | std::uint32_t(bytes[3]) << 24);
+            const std::streamoff at = in.tellg();
+            if (declared < 0 || at < 0 || std::uintmax_t(at) + std::uintmax_t(declared) > size)
+                throw Error(file, fmt::format("cannot read {}: its OpenEXR header attribute '{}' "
+                                              "declares {} bytes, past the end of the file",
+                                              what, name, declared));
+            in.seekg(declared, std::ios::cur);
+        }
+        // A multi-part file's headers end with an empty header (one more zero byte).
+        header = multiPart && in.peek() != 0 && in.peek() != std::ifstream::traits_type::eof();
+    }
+}
+
 /// Opens a regular image file for reading; throws stencilref::Error naming it and `what`.
 std::unique_ptr<OIIO::ImageInput> openImageFile(const std::filesystem::path& path,
                                                 const char* what) {
@@ -393,6 +442,7 @@ std::unique_ptr<OIIO::ImageInput> openImageFile(const std::filesystem::path& pat
         throw Error(file, fmt::format("cannot read {}: {}", what,
                                       std::filesystem::exists(path, ec) ? "not a regular file"
                                                                         : "no such file"));
+    checkExrAttributeSizes(path, file, what);
     const QuietStderr quiet(hasPngSignature(path));
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
     if (!in)
@@ -427,6 +477,9 @@ struct ImageReader::Impl {
     OIIO::TypeDesc readFormat = OIIO::TypeDesc::FLOAT;
     bool png = false;                ///< read through libpng (QuietStderr around every call)
     std::vector<float> interleaved;  ///< one strip of the file's channels
+    /// The same strip in the file's own type, for files of one channel type other than float
+    /// (8- and 16-bit PNGs, half EXRs), converted to float here.
+    std::vector<unsigned char> native;
 
     ~Impl() {
         const QuietStderr quiet(png);
@@ -525,14 +578,27 @@ int ImageReader::readRows(int y, Image& band) {
     const std::size_t width = std::size_t(spec.width);
     const std::size_t strip = rowsPerStrip(band, fileChannels * sizeof(float), kReadStripBytes);
     r.interleaved.resize(strip * width * fileChannels);
+    // A file whose channels share one type other than float (8- and 16-bit PNGs, half EXRs) is
+    // read in that type too and converted here: asked for float, OpenImageIO's read_scanlines
+    // converts through 64 MB of scratch allocated on every call, whatever the rows asked for
+    // (under AddressSanitizer reading a 16×12 PNG took a second). Files of mixed channel types
+    // are converted by OpenImageIO.
+    const bool uniform = spec.channelformats.empty();
+    const bool convert = uniform && spec.format != OIIO::TypeDesc::FLOAT;
+    if (convert) r.native.resize(r.interleaved.size() * spec.format.size());
     for (std::size_t s0 = 0; s0 < std::size_t(rows); s0 += strip) {
         const std::size_t s1 = std::min(s0 + strip, std::size_t(rows));
         const int fileY = spec.y + y + int(s0);
+        const int fileEnd = fileY + int(s1 - s0);
+        void* const into = convert ? static_cast<void*>(r.native.data()) : r.interleaved.data();
         bool read = false;
         {
             const QuietStderr quiet(r.png);
-            read = r.in->read_scanlines(0, 0, fileY, fileY + int(s1 - s0), 0, 0, spec.nchannels,
-                                        r.readFormat, r.interleaved.data());
+            read = r.in->read_scanlines(0, 0, fileY, fileEnd, 0, 0, spec.nchannels,
+                                        convert ? OIIO::TypeDesc::UNKNOWN : r.readFormat, into) &&
+                   (!convert || OIIO::convert_pixel_values(
+                                    spec.format, r.native.data(), OIIO::TypeDesc::FLOAT,
+                                    r.interleaved.data(), int((s1 - s0) * width * fileChannels)));
         }
         if (!read) r.fail(oiioError(r.in.get()));
         for (std::size_t c = 0; c < fileChannels; ++c) {

@@ -2,6 +2,7 @@
 // Expected values are worked out here from the definitions (IEC 61966-2-1, the OpenEXR header
 // layout), not from the code under test.
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -751,6 +752,117 @@ TEST_F(ImageFileTest, AReaderNamesAMissingFileBeforeAnyPixel) {
         FAIL() << "no error";
     } catch (const Error& e) {
         EXPECT_EQ(e.message(), "cannot read image: no such file");
+    }
+}
+
+/// CRC-32 of PNG chunks (ISO 3309, reflected polynomial 0xEDB88320, as the PNG specification
+/// gives it) over the chunk type and data.
+std::uint32_t pngCrc(const std::string& bytes) {
+    std::uint32_t crc = 0xffffffffu;
+    for (const unsigned char byte : bytes) {
+        crc ^= byte;
+        for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+    return crc ^ 0xffffffffu;
+}
+
+std::string bigEndian32(std::uint32_t value) {
+    return {char(value >> 24), char(value >> 16), char(value >> 8), char(value)};
+}
+
+/// Inserts a chunk right after the IHDR chunk of the PNG file `path` (the 8-byte signature, then
+/// IHDR: length, "IHDR", 13 bytes, CRC).
+void insertPngChunk(const fs::path& path, const std::string& type, const std::string& data) {
+    const std::vector<unsigned char> bytes = readBytes(path);
+    const std::size_t afterIhdr = 8 + 4 + 4 + 13 + 4;
+    ASSERT_GT(bytes.size(), afterIhdr);
+    const std::string chunk =
+        bigEndian32(std::uint32_t(data.size())) + type + data + bigEndian32(pngCrc(type + data));
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(afterIhdr));
+    out << chunk;
+    out.write(reinterpret_cast<const char*>(bytes.data() + afterIhdr),
+              std::streamsize(bytes.size() - afterIhdr));
+}
+
+TEST_F(ImageFileTest, APngWhoseOriginPutsItsLastRowPastIntMaxIsRefused) {
+    // An oFFs chunk (x and y as 32-bit big-endian, then the unit, 0 = pixels) places the image's
+    // 12 rows at y = 2^31 − 12 .. 2^31 − 1: the last row is INT_MAX, and the end of the rows,
+    // one past it, is not an int. (OpenEXR refuses such windows itself; PNG's oFFs does not.)
+    const fs::path path = dir() / "offset.png";
+    writeImage(Image(16, 12, {0.5f, 0.5f, 0.5f}), path);
+    insertPngChunk(path, "oFFs", bigEndian32(0) + bigEndian32(2147483636u) + std::string(1, '\0'));
+    try {
+        (void)readImage(path);
+        FAIL() << "an image with its last row at INT_MAX was read";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), path.string());
+        EXPECT_EQ(e.message(),
+                  "cannot read image: data window starts at row 2147483636, past the last row a "
+                  "file can have");
+    }
+    // One row higher, at y = 2^31 − 13 .. 2^31 − 2, it reads as it was written.
+    writeImage(Image(16, 12, {0.5f, 0.5f, 0.5f}), path);
+    insertPngChunk(path, "oFFs", bigEndian32(0) + bigEndian32(2147483635u) + std::string(1, '\0'));
+    const Image image = readImage(path);
+    EXPECT_EQ(image.width(), 16);
+    EXPECT_EQ(image.height(), 12);
+    EXPECT_NEAR(image.at(0, 15, 11), 0.5f, 0.01f);
+}
+
+TEST_F(ImageFileTest, AnExrWhoseDataWindowEndsAtIntMaxIsRefusedByOpenExr) {
+    // dataWindow is a box2i (xMin, yMin, xMax, yMax as little-endian int32): moved to rows
+    // INT_MAX − 11 .. INT_MAX. OpenEXR refuses data windows beyond ±INT_MAX / 2 itself.
+    const fs::path path = dir() / "window.exr";
+    writeImage(Image(16, 12), path);
+    std::vector<unsigned char> bytes = readBytes(path);
+    const std::string key = std::string("dataWindow") + '\0' + "box2i" + '\0';
+    const auto at = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
+    ASSERT_NE(at, bytes.end());
+    const std::size_t value = std::size_t(at - bytes.begin()) + key.size() + 4;  // after the size
+    const std::int32_t window[4] = {0, 2147483647 - 11, 15, 2147483647};
+    std::memcpy(bytes.data() + value, window, sizeof window);
+    {
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    }
+    try {
+        ImageReader reader(path);
+        FAIL() << "an EXR with rows up to INT_MAX was opened";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), path.string());
+        EXPECT_NE(e.message().find("Invalid data window"), std::string::npos) << e.message();
+    }
+}
+
+TEST_F(ImageFileTest, AnExrAttributeDeclaredLargerThanTheFileIsRefusedBeforeOpenExrReadsIt) {
+    // An attribute is `name\0 type\0 int32 size value`: the compression attribute (1 byte) made
+    // to declare 2^31 − 1 bytes, which OpenEXR would allocate before finding the end of the file.
+    const fs::path path = dir() / "attribute.exr";
+    writeImage(Image(4, 4), path);
+    std::vector<unsigned char> bytes = readBytes(path);
+    const std::string key = std::string("compression") + '\0' + "compression" + '\0';
+    const auto at = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
+    ASSERT_NE(at, bytes.end());
+    const std::int32_t declared = 2147483647;
+    std::memcpy(bytes.data() + (at - bytes.begin()) + key.size(), &declared, sizeof declared);
+    {
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    }
+    for (const bool header : {true, false}) {
+        try {
+            if (header)
+                (void)readImageHeader(path, "texture");
+            else
+                (void)readImage(path, 16384, "texture");
+            ADD_FAILURE() << "an EXR attribute larger than its file was read";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.file(), path.string());
+            EXPECT_EQ(e.message(),
+                      "cannot read texture: its OpenEXR header attribute 'compression' declares "
+                      "2147483647 bytes, past the end of the file");
+        }
     }
 }
 
