@@ -2,8 +2,12 @@
 
 #include <unistd.h>
 
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -718,6 +722,51 @@ TEST(SceneBudget, TexturesAreMeasuredFromTheirHeaderBeforeDecoding) {
                   0u)
             << e.message();
     }
+}
+
+TEST(SceneBudget, ATextureOfAThousandChannelsIsRefusedByItsEstimateBeforeAnyPlane) {
+    // An EXR header that declares 1000 float channels at 512×512: 1000 planes of 1 MiB, about
+    // 1 GiB decoded, over a limit of 256 MiB. The file holds the pixels of 8×8 only (its header
+    // is patched), so a reader that got past the estimate would allocate the planes and then
+    // fail on the missing pixels: the message must be the estimate's.
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("stencilref-scenes-test-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    Image image(8, 8);
+    for (int c = 0; c < 996; ++c) image.addChannel(fmt::format("c{:03}", c));
+    const std::filesystem::path texture = dir / "channels.exr";
+    writeImage(image, texture);
+    std::string bytes;
+    {
+        std::ifstream in(texture, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    // dataWindow and displayWindow are box2i values: xMin, yMin, xMax, yMax, little-endian int32.
+    for (const std::string name : {"dataWindow", "displayWindow"}) {
+        const std::string key = name + '\0' + "box2i" + '\0';
+        const std::size_t at = bytes.find(key);
+        ASSERT_NE(at, std::string::npos) << name;
+        const std::int32_t window[4] = {0, 0, 511, 511};
+        std::memcpy(bytes.data() + at + key.size() + 4, window, sizeof window);
+    }
+    std::ofstream(texture, std::ios::binary | std::ios::trunc) << bytes;
+    ASSERT_EQ(readImageHeader(texture).channels, 1000);
+
+    json j = validScene();
+    j["materials"]["grass"] = {{"texture", "channels.exr"}};
+    LoadOptions options;
+    options.memoryLimit = 256ull << 20;
+    try {
+        parseScene(j.dump(), dir / "scene.json", options);
+        ADD_FAILURE() << "a 1000-channel texture over the memory limit was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.location(), "/materials/grass/texture");
+        // 512 × 512 × (1000 planes × 4 bytes + 12 bytes of RGB texel) = 1,051,721,728 bytes.
+        EXPECT_EQ(e.message().rfind("the 512×512 texture needs about 1003.0 MiB;", 0), 0u)
+            << e.message();
+        EXPECT_NE(e.message().find("memory limit of 256.0 MiB"), std::string::npos) << e.message();
+    }
+    std::filesystem::remove_all(dir);
 }
 
 TEST(SceneBudget, DefaultLimitIsThreeQuartersOfThePhysicalMemory) {
