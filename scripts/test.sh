@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command: installs the Debian packages, builds the release preset and runs the whole
-# CTest suite, then builds the asan preset (AddressSanitizer + UBSan) and runs the suite again.
+# CTest suite, then builds the asan preset (AddressSanitizer + UBSan) and runs the suite again,
+# then fuzzes every reader for a minute (scripts/fuzz.sh --ci).
 # Works from any current directory. Exit status: non-zero when anything fails.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -14,10 +15,27 @@ bash scripts/check-repo.sh
 echo "== format check (clang-format --dry-run -Werror)"
 git ls-files -- '*.cpp' '*.h' | xargs clang-format --dry-run -Werror
 
+# The fuzzers' build (the readers alone, with clang) runs in the background from here on, at
+# the lowest priority: it takes the CPU time that the builds and test suites below leave idle
+# and so hardly slows them; the fuzzers run after the suites (scripts/fuzz.sh --ci).
+mkdir -p build
+nice -n 19 bash scripts/fuzz.sh --build-only >build/fuzz-build.log 2>&1 &
+fuzz_build=$!
+trap 'kill "$fuzz_build" 2>/dev/null || true' EXIT
+
 for preset in release asan; do
     echo "== $preset: build"
     bash scripts/build.sh "$preset"
     echo "== $preset: tests"
     ctest --preset "$preset" -j "$(nproc)"
 done
-echo "== all tests passed (release and asan)"
+# The fuzzers, briefly: every target for 60 s from the repository's corpus, all at once
+# (docs/limits.md, "Fuzzing").
+echo "== fuzz: build (started in the background before the release build)"
+wait "$fuzz_build" || {
+    cat build/fuzz-build.log
+    exit 1
+}
+echo "== fuzz: every target for 60 s (scripts/fuzz.sh --ci)"
+bash scripts/fuzz.sh --ci
+echo "== all tests passed (release and asan) and the fuzzers found nothing"
