@@ -3,7 +3,7 @@
 # docs/limits.md, "Fuzzing", says what each target covers.
 #   scripts/fuzz.sh [-j JOBS] [SECONDS] [TARGET...]   fuzz each TARGET for SECONDS (default 600)
 #   scripts/fuzz.sh --ci [-j JOBS]                    CI: every target for 60 s, all at once
-#   scripts/fuzz.sh --update-corpus [TARGET...]       minimize fuzz/corpus/<target>/ (-merge=1)
+#   scripts/fuzz.sh --update-corpus [TARGET...]       minimize fuzz/corpus/<target>/ (merge)
 #   scripts/fuzz.sh --build-only                      build the five targets, run nothing
 # Targets: scene, obj, image, report, compare (default: all five). -j runs at most JOBS targets
 # at a time (default: all at once).
@@ -80,22 +80,33 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/fuzz/lsan.supp:print_supp
 fuzz_options=(-max_len=65536 -timeout=10 -rss_limit_mb=2048)
 # target_options <target>: what one target adds. The image readers check for leaks at exit only:
 # OpenImageIO leaks on every corrupt PNG (fuzz/lsan.supp), and LeakSanitizer's check after each
-# such input, a scan of a 400 MB process, took two thirds of their time.
+# such input, a scan of a 400 MB process, took two thirds of their time. They time out after 60 s:
+# OpenEXR allocates the sizes a header declares (up to 2 GB), which under AddressSanitizer takes
+# about 10 s of CPU time (docs/limits.md, "Fuzzing").
 target_options() {
     case $1 in
-        image | compare) echo -detect_leaks=0 ;;
+        image | compare) echo -detect_leaks=0 -timeout=60 ;;
     esac
 }
 
 mkdir -p "$build/logs"
 if [ "$mode" = merge ]; then
+    # The repository's corpus stays small (well under 1 MiB for all five): of the inputs the
+    # runs found, the text targets' over 1 KiB and the images' over 16 KiB are left out, and
+    # -set_cover_merge keeps a small set of the rest with the same coverage.
     for t in "${targets[@]}"; do
+        max_bytes=1024
+        case $t in image | compare) max_bytes=16384 ;; esac
         merged=$build/merged/$t
-        rm -rf "$merged"
-        mkdir -p "$merged" "fuzz/corpus/$t" "$build/corpus/$t"
+        candidates=$build/merge-candidates/$t
+        rm -rf "$merged" "$candidates"
+        mkdir -p "$merged" "$candidates" "fuzz/corpus/$t" "$build/corpus/$t"
+        cp -n -t "$candidates" "fuzz/corpus/$t"/* 2>/dev/null || true
+        find "$build/corpus/$t" -type f -size -$((max_bytes + 1))c -exec cp -n -t "$candidates" {} +
         echo "fuzz: merging $build/corpus/$t into fuzz/corpus/$t"
-        "$build/fuzz/fuzz_$t" -merge=1 "${fuzz_options[@]}" "$merged" "fuzz/corpus/$t" \
-            "$build/corpus/$t" >"$build/logs/$t.merge.log" 2>&1 || {
+        # shellcheck disable=SC2046 # the target's options are words
+        "$build/fuzz/fuzz_$t" -set_cover_merge=1 -use_counters=0 "${fuzz_options[@]}" $(target_options "$t") "$merged" \
+            "$candidates" >"$build/logs/$t.merge.log" 2>&1 || {
             echo "fuzz: $t: merge failed (log $build/logs/$t.merge.log)" >&2
             exit 1
         }
@@ -168,9 +179,15 @@ for t in "${targets[@]}"; do
     rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
     cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' "$log" | tail -1)
     corpus=$(find "$corpus_root/$t" -type f | wc -l)
-    findings=("$build/findings/$t"/*)
+    # A slow unit (over 10 s) is reported but not a finding; a timeout is.
+    slow=("$build/findings/$t"/slow-unit-*)
+    findings=()
+    for f in "$build/findings/$t"/*; do
+        [[ $(basename "$f") == slow-unit-* ]] || findings+=("$f")
+    done
     echo "fuzz: $t: exit $rc, ${execs:-?} runs, ${rate:-?} exec/s, ${cov:-cov: ?}," \
-        "corpus $corpus files, ${#findings[@]} finding(s) in $build/findings/$t/"
+        "corpus $corpus files, ${#findings[@]} finding(s), ${#slow[@]} slow unit(s) in" \
+        "$build/findings/$t/"
     if [ "$rc" -ne 0 ] || [ ${#findings[@]} -ne 0 ]; then
         status=1
         grep -m1 -E '^(==[0-9]+==ERROR|SUMMARY|.*runtime error|fuzz harness:)' "$log" || true

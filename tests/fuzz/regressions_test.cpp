@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,11 @@
 
 namespace fs = std::filesystem;
 using stencilref::fuzz::Harness;
+
+namespace stencilref::fuzz {
+/// A harness is shown by its target's name in test names and messages.
+void PrintTo(const Harness& harness, std::ostream* out) { *out << harness.target; }
+}  // namespace stencilref::fuzz
 
 namespace {
 
@@ -56,8 +62,8 @@ TEST_P(FuzzRegressionTest, TheTargetHasASeedCorpusInTheRepository) {
 INSTANTIATE_TEST_SUITE_P(Targets, FuzzRegressionTest,
                          testing::ValuesIn(stencilref::fuzz::harnesses().begin(),
                                            stencilref::fuzz::harnesses().end()),
-                         [](const testing::TestParamInfo<Harness>& info) {
-                             return std::string(info.param.target);
+                         [](const testing::TestParamInfo<Harness>& param) {
+                             return std::string(param.param.target);
                          });
 
 TEST(FuzzHarnesses, TheTargetsAreTheFiveOfFuzzSh) {
