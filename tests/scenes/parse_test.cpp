@@ -764,7 +764,7 @@ TEST(SceneBudget, ATextureOfAThousandChannelsIsRefusedByItsEstimateBeforeAnyPlan
         // 512 × 512 × (1000 planes × 4 bytes + 12 bytes of RGB texel) = 1,051,721,728 bytes.
         EXPECT_EQ(e.message().rfind("the 512×512 texture needs about 1003.0 MiB;", 0), 0u)
             << e.message();
-        EXPECT_NE(e.message().find("memory limit of 256.0 MiB"), std::string::npos) << e.message();
+        EXPECT_NE(e.message().find("memory limit of 256 MiB"), std::string::npos) << e.message();
     }
     std::filesystem::remove_all(dir);
 }
