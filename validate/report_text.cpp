@@ -62,28 +62,36 @@ std::string validUtf8(std::string_view text) {
     return out;
 }
 
+namespace {
+
+/// The entity of a character that HTML and XML both reserve, or nullptr; `apostrophe` is the
+/// one for ' (HTML 4 has no &apos;).
+const char* markupEntity(char c, const char* apostrophe) {
+    switch (c) {
+        case '&':
+            return "&amp;";
+        case '<':
+            return "&lt;";
+        case '>':
+            return "&gt;";
+        case '"':
+            return "&quot;";
+        case '\'':
+            return apostrophe;
+        default:
+            return nullptr;
+    }
+}
+
+}  // namespace
+
 std::string htmlEscape(std::string_view text) {
     std::string out;
     for (const char c : validUtf8(text)) {
-        switch (c) {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            case '\'':
-                out += "&#39;";
-                break;
-            default:
-                out += c;
-        }
+        if (const char* entity = markupEntity(c, "&#39;"))
+            out += entity;
+        else
+            out += c;
     }
     return out;
 }
@@ -93,35 +101,12 @@ std::string xmlEscape(std::string_view text, bool attribute) {
     for (const char c : validUtf8(text)) {
         if (xmlForbidden(c)) {
             out += kReplacement;
-            continue;
-        }
-        switch (c) {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            case '\'':
-                out += "&apos;";
-                break;
-            case '\n':
-                out += attribute ? "&#10;" : "\n";
-                break;
-            case '\r':
-                out += attribute ? "&#13;" : "\r";
-                break;
-            case '\t':
-                out += attribute ? "&#9;" : "\t";
-                break;
-            default:
-                out += c;
+        } else if (const char* entity = markupEntity(c, "&apos;")) {
+            out += entity;
+        } else if (attribute && (c == '\n' || c == '\r' || c == '\t')) {
+            out += c == '\n' ? "&#10;" : c == '\r' ? "&#13;" : "&#9;";
+        } else {
+            out += c;
         }
     }
     return out;
