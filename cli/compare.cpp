@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -400,11 +401,17 @@ int runCompare(const CompareOptions& o) {
         const Image reference = readImage(o.reference, scenes::kMaxImageSide, "image");
         const Image test = readImage(o.test, scenes::kMaxImageSide, "image");
         result = compare::compare(reference, test, config);
+        // libpng compresses on one thread: the diff map's PNG is written on another while the
+        // class map is made and written.
+        std::future<void> diffWritten;
         if (!o.diffMap.empty())
-            outputs.stageImage(compare::makeDiffMap(reference, test, config, o.diffScale),
-                               o.diffMap);
+            diffWritten = std::async(
+                std::launch::async,
+                [&outputs, &o](const DisplayImage& map) { outputs.stageImage(map, o.diffMap); },
+                compare::makeDiffMap(reference, test, config, o.diffScale));
         if (!o.classMap.empty())
             outputs.stageImage(compare::makeClassMap(reference, result), o.classMap);
+        if (diffWritten.valid()) diffWritten.get();
     } else if (compare::wantsHints(result.metrics)) {
         // Differing nearly everywhere: worth reading both whole once more for the hints.
         result.hints =

@@ -28,6 +28,10 @@ void RunOutputs::stageImage(const Image& image, const std::string& path) {
     if (!path.empty()) stencilref::stageImage(m_set, image, path);
 }
 
+void RunOutputs::stageImage(const DisplayImage& image, const std::string& path) {
+    if (!path.empty()) stencilref::stageImage(m_set, image, path);
+}
+
 void RunOutputs::stageText(const std::string& path, const std::string& text) {
     if (path.empty()) return;
     if (path == "-") {

@@ -23,8 +23,10 @@ public:
     void addImage(const std::string& path);
     /// Checks and registers a text output; "-" is stdout, empty: none.
     void addText(const std::string& path);
-    /// The content of an added image output.
+    /// The content of an added image output. Images may be staged from several threads at
+    /// once, each its own output.
     void stageImage(const Image& image, const std::string& path);
+    void stageImage(const DisplayImage& image, const std::string& path);
     /// The content of an added text output ("-": printed at commit, after the files).
     void stageText(const std::string& path, const std::string& text);
     /// Renames every file into place, then prints the stdout text.

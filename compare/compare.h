@@ -300,12 +300,12 @@ std::vector<std::string> findHints(const Image& reference, const Image& test,
 
 /// |reference − test| × scale as a heat map (black, red, yellow, white as the difference grows
 /// to 1), the largest over the compared colour channels, in the config's space; nonfinite pixels
-/// are magenta. Colour planes hold linear values, so writeImage's PNG shows the map's colours.
-Image makeDiffMap(const Image& reference, const Image& test, const CompareConfig& config,
-                  double scale);
+/// are magenta.
+DisplayImage makeDiffMap(const Image& reference, const Image& test, const CompareConfig& config,
+                         double scale);
 
 /// Each pixel in the colour of its class (classColour); passing pixels show the reference's
 /// luminance, dimmed, so the classes can be placed. `result` must hold a classMap.
-Image makeClassMap(const Image& reference, const CompareResult& result);
+DisplayImage makeClassMap(const Image& reference, const CompareResult& result);
 
 }  // namespace stencilref::compare

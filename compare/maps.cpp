@@ -1,6 +1,5 @@
 // The two maps a user looks at: the difference as a heat map and the class of every pixel.
-// Both are images of display colours: the colour planes hold the linear values whose sRGB
-// encoding is the intended colour, so that writeImage's PNG shows exactly that colour.
+// Both are pictures: their colours are 8-bit sRGB levels, chosen as such.
 
 #include <algorithm>
 #include <array>
@@ -13,50 +12,40 @@ namespace stencilref::compare {
 
 namespace {
 
-/// The linear value of every 8-bit sRGB level: maps are PNGs, so each colour is chosen as an
-/// 8-bit level and stored as the linear value that encodes back to exactly that level.
-struct SrgbLevels {
-    std::array<float, 256> linear{};
-    SrgbLevels() {
-        for (int v = 0; v < 256; ++v) linear[std::size_t(v)] = srgbToLinear(float(v) / 255.0f);
-    }
-    float operator()(float srgb) const {
-        return linear[std::size_t(std::lround(std::clamp(srgb, 0.0f, 1.0f) * 255.0f))];
-    }
-};
+using Colour = DisplayImage::Colour;
 
-/// The heat map's 256 colours (linear), for t = level / 255: black, red, yellow and white at
-/// 0, 1/3, 2/3 and 1 in sRGB.
-std::array<std::array<float, 3>, 256> heatColours(const SrgbLevels& levels) {
-    std::array<std::array<float, 3>, 256> table{};
+/// The 8-bit level of an sRGB value in [0, 1] (clamped).
+std::uint8_t level(float srgb) {
+    return std::uint8_t(std::lround(std::clamp(srgb, 0.0f, 1.0f) * 255.0f));
+}
+
+/// The heat map's 256 colours, for t = index / 255: black, red, yellow and white at 0, 1/3, 2/3
+/// and 1 in sRGB.
+std::array<Colour, 256> heatColours() {
+    std::array<Colour, 256> table{};
     for (int k = 0; k < 256; ++k) {
         const float v = 3.0f * float(k) / 255.0f;
-        table[std::size_t(k)] = {levels(v), levels(v - 1.0f), levels(v - 2.0f)};
+        table[std::size_t(k)] = {level(v), level(v - 1.0f), level(v - 2.0f)};
     }
     return table;
 }
 
-void setColour(Image& image, std::size_t i, const std::array<float, 3>& linear) {
-    for (std::size_t c = 0; c < 3; ++c) image.channel(c)[i] = linear[c];
-}
-
 }  // namespace
 
-Image makeDiffMap(const Image& reference, const Image& test, const CompareConfig& config,
-                  double scale) {
+DisplayImage makeDiffMap(const Image& reference, const Image& test, const CompareConfig& config,
+                         double scale) {
     STENCILREF_CHECK_EQ(reference.width(), test.width());
     STENCILREF_CHECK_EQ(reference.height(), test.height());
-    Image map(reference.width(), reference.height());
+    DisplayImage map(reference.width(), reference.height());
     const detail::ColourPlanes ref = detail::colourPlanes(reference, config.compareAlpha);
     const detail::ColourPlanes tst = detail::colourPlanes(test, config.compareAlpha);
     const detail::Encoder encoder(config.space);
     const std::size_t width = std::size_t(reference.width());
-    const SrgbLevels levels;
-    const auto colours = heatColours(levels);
-    const std::array<float, 3> magenta = {1.0f, 0.0f, 1.0f};
+    const auto colours = heatColours();
+    const Colour magenta = {255, 0, 255};
     const auto paint = [&](std::size_t i, float difference) {
-        const double level = std::clamp(double(difference) * scale, 0.0, 1.0) * 255.0;
-        setColour(map, i, colours[std::size_t(std::lround(level))]);
+        const double t = std::clamp(double(difference) * scale, 0.0, 1.0) * 255.0;
+        map.set(i, colours[std::size_t(std::lround(t))]);
     };
     detail::forEachRow(reference.height(), config.threads, [&](int y) {
         const std::size_t begin = std::size_t(y) * width, end = begin + width;
@@ -78,7 +67,7 @@ Image makeDiffMap(const Image& reference, const Image& test, const CompareConfig
                 if (finite[l])
                     paint(i + std::size_t(l), worst[l]);
                 else
-                    setColour(map, i + std::size_t(l), magenta);
+                    map.set(i + std::size_t(l), magenta);
             }
         }
         for (; i < end; ++i) {
@@ -89,39 +78,33 @@ Image makeDiffMap(const Image& reference, const Image& test, const CompareConfig
             if (finite)
                 paint(i, detail::colourDistance(encoder.encode(r), encoder.encode(t), ref.count));
             else
-                setColour(map, i, magenta);
+                map.set(i, magenta);
         }
     });
     return map;
 }
 
-Image makeClassMap(const Image& reference, const CompareResult& result) {
+DisplayImage makeClassMap(const Image& reference, const CompareResult& result) {
     STENCILREF_CHECK_EQ(result.classMap.size(), reference.pixelCount());
-    Image map(reference.width(), reference.height());
+    DisplayImage map(reference.width(), reference.height());
     const detail::ColourPlanes ref = detail::colourPlanes(reference, false);
     const std::size_t width = std::size_t(reference.width());
-    const SrgbLevels levels;
-    std::array<std::array<float, 3>, kClassCount + 1> colours{};
-    for (int k = 1; k <= kClassCount; ++k) {
-        const std::array<std::uint8_t, 3> c = classColour(ArtifactClass(k));
-        for (std::size_t j = 0; j < 3; ++j) colours[std::size_t(k)][j] = levels.linear[c[j]];
-    }
-    const detail::Encoder srgb(Space::Srgb);
+    std::array<Colour, kClassCount + 1> colours{};
+    for (int k = 1; k <= kClassCount; ++k) colours[std::size_t(k)] = classColour(ArtifactClass(k));
+    // Passing pixels show the reference's luminance, dimmed to 35 % of its sRGB level, so that
+    // the classes stand out.
+    std::array<std::uint8_t, 256> dimmed{};
+    for (int v = 0; v < 256; ++v) dimmed[std::size_t(v)] = std::uint8_t(std::lround(0.35 * v));
     detail::forEachRow(reference.height(), 0, [&](int y) {
         for (std::size_t i = std::size_t(y) * width; i < std::size_t(y + 1) * width; ++i) {
             const ArtifactClass cls = result.classMap[i];
             if (cls != ArtifactClass::None) {
-                setColour(map, i, colours[std::size_t(cls)]);
+                map.set(i, colours[std::size_t(cls)]);
                 continue;
             }
-            // Passing pixels: the reference's luminance, dimmed, so the classes stand out.
             const float lum = detail::luminance(ref.load(i));
-            const float encoded =
-                std::isfinite(lum)
-                    ? srgb.encode(detail::simd::vfloat4(std::clamp(lum, 0.0f, 1.0f)))[0]
-                    : 0.0f;
-            const float grey = levels(0.35f * encoded);
-            setColour(map, i, {grey, grey, grey});
+            const std::uint8_t grey = std::isfinite(lum) ? dimmed[linearToSrgb8(lum)] : 0;
+            map.set(i, {grey, grey, grey});
         }
     });
     return map;

@@ -55,7 +55,8 @@ public:
     /// be written, is an input, or was added already.
     void add(const std::filesystem::path& output);
     /// Calls `write(temporary)` to fill the temporary file of an added output (the temporary
-    /// name ends in the output's extension, so format-by-extension writers work).
+    /// name ends in the output's extension, so format-by-extension writers work). Different
+    /// outputs may be staged on different threads at once (not while outputs are added).
     void stage(const std::filesystem::path& output,
                const std::function<void(const std::filesystem::path& temporary)>& write);
     /// Renames every staged file into place, then writes the write-through targets. Throws

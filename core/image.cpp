@@ -326,13 +326,18 @@ void writeExr(const Image& image, OIIO::ImageOutput& out, const std::string& nam
     }
 }
 
+/// Opens `out` for an 8-bit sRGB PNG of R, G, B.
+void openPng(OIIO::ImageOutput& out, int width, int height, const std::string& name,
+             const std::string& file) {
+    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    if (!out.open(name, spec)) throw Error(file, "cannot write PNG: " + oiioError(&out));
+}
+
 /// Writes R, G, B as sRGB 8-bit: clamped to [0, 1] (NaN as 0), encoded, rounded to nearest.
 void writePng(const Image& image, OIIO::ImageOutput& out, const std::string& name,
               const std::string& file) {
-    OIIO::ImageSpec spec(image.width(), image.height(), 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    if (!out.open(name, spec)) throw Error(file, "cannot write PNG: " + oiioError(&out));
-
+    openPng(out, image.width(), image.height(), name, file);
     const std::size_t width = std::size_t(image.width());
     const std::size_t strip = rowsPerStrip(image, 3);
     std::vector<unsigned char> bytes(strip * width * 3);
@@ -348,30 +353,75 @@ void writePng(const Image& image, OIIO::ImageOutput& out, const std::string& nam
     }
 }
 
-}  // namespace
+void writePng(const DisplayImage& image, OIIO::ImageOutput& out, const std::string& name,
+              const std::string& file) {
+    openPng(out, image.width(), image.height(), name, file);
+    if (!out.write_scanlines(0, image.height(), 0, OIIO::TypeDesc::UINT8, image.data()))
+        throw Error(file, "cannot write PNG: " + oiioError(&out));
+}
 
-void checkImageOutput(const std::filesystem::path& path) { (void)formatFor(path); }
-
-void stageImage(OutputSet& outputs, const Image& image, const std::filesystem::path& path) {
+/// Stages a width × height image at `path`: `write(out, name)` opens `out` on the temporary file
+/// `name` and writes the pixels; `png` says whether libpng will be speaking (QuietStderr).
+template <class Write>
+void stagePixels(OutputSet& outputs, const std::filesystem::path& path, int width, int height,
+                 bool png, const Write& write) {
     const std::string file = path.string();
-    const Format format = formatFor(path);
-    if (image.width() <= 0 || image.height() <= 0)
-        throw Error(
-            file, fmt::format("cannot write an empty {}×{} image", image.width(), image.height()));
+    if (width <= 0 || height <= 0)
+        throw Error(file, fmt::format("cannot write an empty {}×{} image", width, height));
 
     outputs.stage(path, [&](const std::filesystem::path& temporary) {
-        const QuietStderr quiet(format == Format::Png);  // declared first: ends after close()
+        const QuietStderr quiet(png);  // declared first: ends after close()
         // Closed (end of scope) before the rename: the file is complete only after close().
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(temporary.string());
         if (!out)
             throw Error(file,
                         "cannot create an image writer: " + oiioError<OIIO::ImageOutput>(nullptr));
-        if (format == Format::Exr)
-            writeExr(image, *out, temporary.string(), file);
-        else
-            writePng(image, *out, temporary.string(), file);
+        write(*out, temporary.string());
         if (!out->close()) throw Error(file, "cannot finish writing: " + oiioError(out.get()));
     });
+}
+
+/// A DisplayImage is written as PNG only.
+void checkDisplayOutput(const std::filesystem::path& path) {
+    if (formatFor(path) != Format::Png)
+        throw Error(path.string(), "an 8-bit picture is written as PNG only (.png)");
+}
+
+}  // namespace
+
+void checkImageOutput(const std::filesystem::path& path) { (void)formatFor(path); }
+
+DisplayImage::DisplayImage(int width, int height)
+    : m_width(width), m_height(height), m_bytes(3 * pixelCount()) {
+    STENCILREF_CHECK_LE(0, width);
+    STENCILREF_CHECK_LE(0, height);
+}
+
+void stageImage(OutputSet& outputs, const Image& image, const std::filesystem::path& path) {
+    const Format format = formatFor(path);
+    stagePixels(outputs, path, image.width(), image.height(), format == Format::Png,
+                [&](OIIO::ImageOutput& out, const std::string& name) {
+                    if (format == Format::Exr)
+                        writeExr(image, out, name, path.string());
+                    else
+                        writePng(image, out, name, path.string());
+                });
+}
+
+void stageImage(OutputSet& outputs, const DisplayImage& image, const std::filesystem::path& path) {
+    checkDisplayOutput(path);
+    stagePixels(outputs, path, image.width(), image.height(), true,
+                [&](OIIO::ImageOutput& out, const std::string& name) {
+                    writePng(image, out, name, path.string());
+                });
+}
+
+void writeImage(const DisplayImage& image, const std::filesystem::path& path) {
+    checkDisplayOutput(path);
+    OutputSet outputs;
+    outputs.add(path);
+    stageImage(outputs, image, path);
+    outputs.commit();
 }
 
 void writeImage(const Image& image, const std::filesystem::path& path) {

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -88,6 +89,40 @@ private:
     std::map<std::string, std::string> m_metadata;
 };
 
+/// An 8-bit sRGB picture, R, G, B interleaved, row 0 at the top: what a PNG stores. For images
+/// made to be looked at rather than measured (compare's maps), whose colours are chosen as 8-bit
+/// levels in the first place: built here, they are written as they are, with no float planes
+/// to fill and encode.
+class DisplayImage {
+public:
+    using Colour = std::array<std::uint8_t, 3>;
+
+    DisplayImage() = default;
+    /// A width × height image, black.
+    DisplayImage(int width, int height);
+
+    int width() const { return m_width; }
+    int height() const { return m_height; }
+    std::size_t pixelCount() const { return std::size_t(m_width) * std::size_t(m_height); }
+
+    /// Pixel `i` (row-major, row 0 at the top).
+    void set(std::size_t i, const Colour& rgb) {
+        std::uint8_t* p = &m_bytes[3 * i];
+        p[0] = rgb[0], p[1] = rgb[1], p[2] = rgb[2];
+    }
+    Colour at(int x, int y) const {
+        const std::uint8_t* p = &m_bytes[3 * (std::size_t(y) * std::size_t(m_width) + x)];
+        return {p[0], p[1], p[2]};
+    }
+    /// The pixels: pixelCount() × R, G, B.
+    const std::uint8_t* data() const { return m_bytes.data(); }
+
+private:
+    int m_width = 0;
+    int m_height = 0;
+    std::vector<std::uint8_t> m_bytes;
+};
+
 /// Writes `image` to `path`, choosing the format from the extension: `.exr` keeps every channel
 /// as 32-bit float and the metadata; `.png` keeps R, G, B encoded to sRGB 8-bit. The file is
 /// written under a temporary name beside `path` and renamed into place, so a failure never
@@ -101,6 +136,12 @@ void checkImageOutput(const std::filesystem::path& path);
 /// Writes `image` as writeImage does, into the temporary file of `path` in `outputs` (added
 /// there already): it reaches `path` when the set commits, with the run's other outputs.
 void stageImage(OutputSet& outputs, const Image& image, const std::filesystem::path& path);
+
+/// Writes a DisplayImage as a PNG (the one format for it; any other extension is refused),
+/// atomically as writeImage does.
+void writeImage(const DisplayImage& image, const std::filesystem::path& path);
+/// Stages a DisplayImage's PNG in `outputs`, as stageImage does for an Image.
+void stageImage(OutputSet& outputs, const DisplayImage& image, const std::filesystem::path& path);
 
 /// The size of an image file, read from its header without decoding its pixels.
 struct ImageHeader {

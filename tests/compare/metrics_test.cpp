@@ -512,22 +512,27 @@ TEST(Maps, DiffMapColoursPixelsAlikeInGroupsOfFourAndInARowsRemainder) {
     for (const int x : {1, 5}) setSrgb(test, x, 0, 0.5f, 0.5f + 17 * kStep, 0.5f);
     for (const int x : {2, 6}) test.at(1, x, 1) = std::numeric_limits<float>::quiet_NaN();
     // 17/255 × 5 = 1/3 of full scale: level 85 of the ramp, pure red.
-    const Image map = makeDiffMap(ref, test, {}, 5.0);
-    const auto level = [&](std::size_t c, int x, int y) {
-        return std::lround(linearToSrgb(map.at(c, x, y)) * 255.0f);
-    };
-    for (const int x : {1, 5}) {
-        EXPECT_EQ(level(0, x, 0), 255) << x;
-        EXPECT_EQ(level(1, x, 0), 0) << x;
-        EXPECT_EQ(level(2, x, 0), 0) << x;
-    }
-    for (const int x : {2, 6}) {  // nonfinite: magenta
-        EXPECT_EQ(level(0, x, 1), 255) << x;
-        EXPECT_EQ(level(1, x, 1), 0) << x;
-        EXPECT_EQ(level(2, x, 1), 255) << x;
-    }
-    for (const int x : {0, 3, 4})
-        for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(map.at(c, x, 0), 0.0f) << x;  // black
+    const DisplayImage map = makeDiffMap(ref, test, {}, 5.0);
+    using Colour = DisplayImage::Colour;
+    for (const int x : {1, 5}) EXPECT_EQ(map.at(x, 0), (Colour{255, 0, 0})) << x;
+    for (const int x : {2, 6}) EXPECT_EQ(map.at(x, 1), (Colour{255, 0, 255})) << x;  // nonfinite
+    for (const int x : {0, 3, 4}) EXPECT_EQ(map.at(x, 0), (Colour{0, 0, 0})) << x;
+    // Twice the difference: 2/3 of full scale, level 170 of the ramp, pure yellow.
+    EXPECT_EQ(makeDiffMap(ref, test, {}, 10.0).at(1, 0), (Colour{255, 255, 0}));
+}
+
+TEST(Maps, ClassMapPaintsClassesOverTheReferenceDimmed) {
+    // Grey 0.6 in sRGB is level 153; passing pixels show 35 % of it: 53.55, level 54.
+    const Image ref = srgbImage(4, 1, 0.6f, 0.6f, 0.6f);
+    CompareResult result;
+    result.classMap = {ArtifactClass::None, ArtifactClass::MirrorLeak, ArtifactClass::None,
+                       ArtifactClass::Other};
+    const DisplayImage map = makeClassMap(ref, result);
+    using Colour = DisplayImage::Colour;
+    EXPECT_EQ(map.at(0, 0), (Colour{54, 54, 54}));
+    EXPECT_EQ(map.at(2, 0), (Colour{54, 54, 54}));
+    EXPECT_EQ(map.at(1, 0), classColour(ArtifactClass::MirrorLeak));
+    EXPECT_EQ(map.at(3, 0), (Colour{255, 255, 255}));  // other: white, as docs/compare.md says
 }
 
 }  // namespace

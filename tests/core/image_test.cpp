@@ -586,6 +586,40 @@ TEST_F(ImageFileTest, PngStoresSrgb8BitColourWithoutAlpha) {
     }
 }
 
+TEST_F(ImageFileTest, DisplayImagePngHoldsItsLevelsAsTheyAre) {
+    DisplayImage picture(3, 2);
+    EXPECT_EQ(picture.at(2, 1), (DisplayImage::Colour{0, 0, 0}));  // new: black
+    const std::vector<DisplayImage::Colour> colours = {{255, 0, 255}, {1, 2, 3},  {128, 64, 32},
+                                                       {0, 0, 0},     {17, 0, 9}, {254, 255, 253}};
+    for (std::size_t i = 0; i < colours.size(); ++i) picture.set(i, colours[i]);
+    EXPECT_EQ(picture.at(1, 1), colours[4]);  // row-major
+    const fs::path path = dir() / "picture.png";
+    writeImage(picture, path);
+
+    const auto bytes = readBytes(path);  // IHDR: bit depth 8, colour type 2 (RGB)
+    ASSERT_GT(bytes.size(), 26u);
+    EXPECT_EQ(bytes[24], 8);
+    EXPECT_EQ(bytes[25], 2);
+    const Image back = readImage(path);
+    ASSERT_EQ(back.width(), 3);
+    ASSERT_EQ(back.height(), 2);
+    for (std::size_t i = 0; i < colours.size(); ++i)
+        for (std::size_t c = 0; c < 3; ++c)
+            EXPECT_EQ(std::lround(linearToSrgb(back.channel(c)[i]) * 255.0f), colours[i][c])
+                << "pixel " << i << " channel " << c;
+}
+
+TEST_F(ImageFileTest, DisplayImageIsWrittenAsPngOnly) {
+    try {
+        writeImage(DisplayImage(2, 2), dir() / "picture.exr");
+        FAIL() << "an 8-bit picture was written as EXR";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("PNG only"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(writeImage(DisplayImage(), dir() / "empty.png"), Error);
+    EXPECT_TRUE(listing().empty());
+}
+
 // ---------------------------------------------------------------------------------------------
 // Writing safely
 
