@@ -20,6 +20,7 @@ find_package(fmt CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
 # Debian 12's OpenImageIO config names /usr/include/opencv4 (from its OpenCV plugin) although
 # libopenimageio-dev does not depend on OpenCV; keep only the include folders that exist.
 get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)

@@ -12,4 +12,4 @@ target_include_directories(stencilref_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stencilref_core PRIVATE STENCILREF_VERSION="${STENCILREF_VERSION_STRING}")
 target_link_libraries(stencilref_core
     PUBLIC fmt::fmt glm::glm
-    PRIVATE OpenImageIO::OpenImageIO TBB::tbb stencilref::warnings)
+    PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXR TBB::tbb stencilref::warnings)

@@ -17,6 +17,8 @@
 #include <system_error>
 #include <utility>
 
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfInputFile.h>
 #include <OpenImageIO/imageio.h>
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -521,14 +523,18 @@ struct ImageReader::Impl {
     std::vector<std::vector<std::size_t>> targets;  ///< file channel → Image channels
     std::map<std::string, std::string> metadata;
     bool decodeSrgb = false;
-    /// FLOAT, or UNKNOWN (the file's own) when every channel is float already: OpenImageIO then
-    /// decodes straight into the strip instead of into a buffer of its own, allocated (and
-    /// page-faulted) anew for every strip, and copied.
-    OIIO::TypeDesc readFormat = OIIO::TypeDesc::FLOAT;
-    bool png = false;                ///< read through libpng (QuietStderr around every call)
+    /// OpenEXR files are decoded by OpenEXR itself straight into the planes, through a frame
+    /// buffer of one slice per channel: its threads decode and write whole chunks at once.
+    /// Through OpenImageIO's interleaved strips (which ended inside OpenEXR's 16-row chunks,
+    /// decoding those twice), then copied into planes on one thread, the bench reference
+    /// (3840×2160, 14 float channels, zip) took 1.6 to 1.9 s to read; this way 1.0 to 1.2 s.
+    std::unique_ptr<Imf::InputFile> exr;
+    bool png = false;  ///< read through libpng (QuietStderr around every call)
+    /// Other formats are read through OpenImageIO in strips of interleaved channels, which are
+    /// copied into the planes.
     std::vector<float> interleaved;  ///< one strip of the file's channels
     /// The same strip in the file's own type, for files of one channel type other than float
-    /// (8- and 16-bit PNGs, half EXRs), converted to float here.
+    /// (8- and 16-bit PNGs), converted to float here.
     std::vector<unsigned char> native;
 
     ~Impl() {
@@ -538,6 +544,29 @@ struct ImageReader::Impl {
 
     [[noreturn]] void fail(const std::string& why) const {
         throw Error(file, fmt::format("cannot read {}: {}", what, why));
+    }
+
+    /// Rows y .. y + rows − 1 of an OpenEXR file into the first `rows` rows of `band`.
+    void readExr(int y, int rows, Image& band) {
+        const int fileY = spec.y + y;
+        const Imath::V2i origin(spec.x, fileY);
+        Imf::FrameBuffer frame;
+        for (std::size_t c = 0; c < targets.size(); ++c)
+            frame.insert(
+                spec.channel_name(int(c)),
+                Imf::Slice::Make(Imf::FLOAT, band.channel(targets[c][0]).data(), origin, spec.width,
+                                 rows, sizeof(float), std::size_t(spec.width) * sizeof(float)));
+        try {
+            exr->setFrameBuffer(frame);
+            exr->readPixels(fileY, fileY + rows - 1);
+        } catch (const std::exception& e) {  // Iex's exceptions and std::bad_alloc
+            fail(e.what());
+        }
+        const std::size_t count = std::size_t(rows) * std::size_t(spec.width);
+        for (std::size_t c = 0; c < targets.size(); ++c)  // a grey file's Y: R, then G and B
+            for (std::size_t k = 1; k < targets[c].size(); ++k)
+                std::copy_n(band.channel(targets[c][0]).begin(), count,
+                            band.channel(targets[c][k]).begin());
     }
 };
 
@@ -586,11 +615,13 @@ ImageReader::ImageReader(const std::filesystem::path& path, int maxSide, const c
                                         r.channels.begin())};
     }
 
-    const bool allFloat =
-        spec.format == OIIO::TypeDesc::FLOAT &&
-        std::all_of(spec.channelformats.begin(), spec.channelformats.end(),
-                    [](const OIIO::TypeDesc& t) { return t == OIIO::TypeDesc::FLOAT; });
-    if (allFloat) r.readFormat = OIIO::TypeDesc::UNKNOWN;
+    if (r.in->format_name() == std::string("openexr")) {
+        try {
+            r.exr = std::make_unique<Imf::InputFile>(r.file.c_str());
+        } catch (const std::exception& e) {
+            r.fail(e.what());
+        }
+    }
 
     // 8- and 16-bit files (PNG textures) hold sRGB colour; float files (EXR) hold linear values.
     r.decodeSrgb =
@@ -624,11 +655,15 @@ int ImageReader::readRows(int y, Image& band) {
     STENCILREF_CHECK_EQ(band.channelNames().size(), r.channels.size());
     STENCILREF_CHECK(y >= 0 && y < spec.height);
     const int rows = std::min(band.height(), spec.height - y);
+    if (r.exr) {
+        r.readExr(y, rows, band);
+        return rows;
+    }
     const std::size_t fileChannels = std::size_t(spec.nchannels);
     const std::size_t width = std::size_t(spec.width);
     const std::size_t strip = rowsPerStrip(band, fileChannels * sizeof(float), kReadStripBytes);
     r.interleaved.resize(strip * width * fileChannels);
-    // A file whose channels share one type other than float (8- and 16-bit PNGs, half EXRs) is
+    // A file whose channels share one type other than float (8- and 16-bit PNGs) is
     // read in that type too and converted here: asked for float, OpenImageIO's read_scanlines
     // converts through 64 MB of scratch allocated on every call, whatever the rows asked for
     // (under AddressSanitizer reading a 16×12 PNG took a second). Files of mixed channel types
@@ -645,7 +680,8 @@ int ImageReader::readRows(int y, Image& band) {
         {
             const QuietStderr quiet(r.png);
             read = r.in->read_scanlines(0, 0, fileY, fileEnd, 0, 0, spec.nchannels,
-                                        convert ? OIIO::TypeDesc::UNKNOWN : r.readFormat, into) &&
+                                        convert ? OIIO::TypeDesc::UNKNOWN : OIIO::TypeDesc::FLOAT,
+                                        into) &&
                    (!convert || OIIO::convert_pixel_values(
                                     spec.format, r.native.data(), OIIO::TypeDesc::FLOAT,
                                     r.interleaved.data(), int((s1 - s0) * width * fileChannels)));

@@ -417,8 +417,8 @@ TEST_F(ImageFileTest, ExrRoundTripKeepsEveryValueBitExactly) {
 }
 
 TEST_F(ImageFileTest, ExrWithHalfAndFloatChannelsIsReadAsFloat) {
-    // Files of other renderers: half colour beside a float AOV (stencilref writes float only,
-    // which is read without conversion; this one goes through OpenImageIO's conversion).
+    // Files of other renderers: half colour beside a float AOV (stencilref writes float only;
+    // OpenEXR converts the halves as it decodes).
     const fs::path path = dir() / "half.exr";
     OIIO::ImageSpec spec(3, 2, 5, OIIO::TypeDesc::HALF);
     spec.channelnames = {"R", "G", "B", "A", "Z"};
@@ -438,6 +438,45 @@ TEST_F(ImageFileTest, ExrWithHalfAndFloatChannelsIsReadAsFloat) {
     for (std::size_t p = 0; p < 6; ++p)
         for (std::size_t c = 0; c < 5; ++c)
             EXPECT_EQ(back.channel(c)[p], pixels[p * 5 + c]) << "pixel " << p << " channel " << c;
+}
+
+TEST_F(ImageFileTest, GreyExrWithAnOffsetDataWindowIsReadFromItsFirstPixel) {
+    // Another renderer's file: one Y channel, a data window starting at (5, -3), 40 rows (three
+    // of OpenEXR's 16-row zip chunks, the last one short).
+    const fs::path path = dir() / "grey.exr";
+    OIIO::ImageSpec spec(3, 40, 1, OIIO::TypeDesc::FLOAT);
+    spec.x = 5;
+    spec.y = -3;
+    spec.channelnames = {"Y"};
+    spec.attribute("compression", "zip");
+    std::vector<float> pixels(3 * 40);
+    for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = float(i) + 0.5f;
+    {
+        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path.string());
+        ASSERT_TRUE(out && out->open(path.string(), spec));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+        ASSERT_TRUE(out->close());
+    }
+    const Image whole = readImage(path);
+    ASSERT_EQ(whole.width(), 3);
+    ASSERT_EQ(whole.height(), 40);
+    ASSERT_EQ(whole.channelNames(), (std::vector<std::string>{"R", "G", "B", "A"}));
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+        for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(whole.channel(c)[i], pixels[i]) << i;
+        EXPECT_EQ(whole.channel(3)[i], 1.0f) << i;  // no alpha in the file: opaque
+    }
+    // In bands of 7 rows, which start and end inside the chunks.
+    ImageReader reader(path);
+    Image band = reader.makeBand(7);
+    for (int y = 0; y < 40;) {
+        const int rows = reader.readRows(y, band);
+        ASSERT_EQ(rows, std::min(7, 40 - y));
+        for (int r = 0; r < rows; ++r)
+            for (int x = 0; x < 3; ++x)
+                for (std::size_t c = 0; c < 3; ++c)
+                    EXPECT_EQ(band.at(c, x, r), whole.at(c, x, y + r)) << x << ", " << y + r;
+        y += rows;
+    }
 }
 
 TEST_F(ImageFileTest, ExrRoundTripKeepsPixelPositions) {
