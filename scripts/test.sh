@@ -6,13 +6,15 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
+# Each step's heading says how long the run has taken so far, so that a slow step shows.
+step() { echo "== $* (at $((SECONDS / 60))m$((SECONDS % 60))s)"; }
 
 bash scripts/install-deps.sh
 
-echo "== repository check (no references outside it, Markdown links resolve)"
+step "repository check (no references outside it, Markdown links resolve)"
 bash scripts/check-repo.sh
 
-echo "== format check (clang-format --dry-run -Werror)"
+step "format check (clang-format --dry-run -Werror)"
 git ls-files -- '*.cpp' '*.h' | xargs clang-format --dry-run -Werror
 
 # The fuzzers' build (the readers alone, with clang) runs in the background from here on, at
@@ -24,18 +26,18 @@ fuzz_build=$!
 trap 'kill "$fuzz_build" 2>/dev/null || true' EXIT
 
 for preset in release asan; do
-    echo "== $preset: build"
+    step "$preset: build"
     bash scripts/build.sh "$preset"
-    echo "== $preset: tests"
+    step "$preset: tests"
     ctest --preset "$preset" -j "$(nproc)"
 done
 # The fuzzers, briefly: every target for 60 s from the repository's corpus, all at once
 # (docs/limits.md, "Fuzzing").
-echo "== fuzz: build (started in the background before the release build)"
+step "fuzz: build (started in the background before the release build)"
 wait "$fuzz_build" || {
     cat build/fuzz-build.log
     exit 1
 }
-echo "== fuzz: every target for 60 s (scripts/fuzz.sh --ci)"
+step "fuzz: every target for 60 s (scripts/fuzz.sh --ci)"
 bash scripts/fuzz.sh --ci
-echo "== all tests passed (release and asan) and the fuzzers found nothing"
+step "all tests passed (release and asan) and the fuzzers found nothing"
