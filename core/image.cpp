@@ -418,20 +418,27 @@ void stageImage(OutputSet& outputs, const DisplayImage& image, const std::filesy
                 });
 }
 
-void writeImage(const DisplayImage& image, const std::filesystem::path& path) {
-    checkDisplayOutput(path);
+namespace {
+
+/// writeImage: one output, all or nothing, its format checked (`check`) before anything else.
+template <class AnyImage>
+void writeOne(const AnyImage& image, const std::filesystem::path& path,
+              void (*check)(const std::filesystem::path&)) {
+    check(path);
     OutputSet outputs;
     outputs.add(path);
     stageImage(outputs, image, path);
     outputs.commit();
 }
 
+}  // namespace
+
+void writeImage(const DisplayImage& image, const std::filesystem::path& path) {
+    writeOne(image, path, checkDisplayOutput);
+}
+
 void writeImage(const Image& image, const std::filesystem::path& path) {
-    checkImageOutput(path);
-    OutputSet outputs;
-    outputs.add(path);
-    stageImage(outputs, image, path);
-    outputs.commit();
+    writeOne(image, path, checkImageOutput);
 }
 
 namespace {
