@@ -939,5 +939,45 @@ TEST_F(ImageFileTest, AnExrAttributeDeclaredLargerThanTheFileIsRefusedBeforeOpen
     }
 }
 
+TEST_F(ImageFileTest, AnExrAttributeWhoseValueDisagreesWithItsSizeIsRefused) {
+    // OpenEXR reads a channel list up to its empty name and a fixed-layout value by its layout,
+    // whatever size they declare, then reads the next attribute from there: a size that
+    // disagrees would put that reading out of step with the walk that checks the sizes (a
+    // fuzzed file had OpenEXR allocate 1.7 GB for a string). RGBA: 4 × (2 + 16) + 1 = 73 bytes.
+    struct Case {
+        std::string key;
+        std::int32_t declared;
+        std::string why;
+    };
+    const std::string chlist = std::string("channels") + '\0' + "chlist" + '\0';
+    const std::string compression = std::string("compression") + '\0' + "compression" + '\0';
+    const std::vector<Case> cases = {
+        {chlist, 74, "'channels' (chlist) declares 74 bytes, but its value takes 73"},
+        {chlist, 72, "'channels' (chlist) runs past the 72 bytes it declares"},
+        {compression, 2, "'compression' (compression) declares 2 bytes, but its value takes 1"},
+    };
+    for (const Case& c : cases) {
+        const fs::path path = dir() / "disagrees.exr";
+        writeImage(Image(4, 4), path);
+        std::vector<unsigned char> bytes = readBytes(path);
+        const auto at = std::search(bytes.begin(), bytes.end(), c.key.begin(), c.key.end());
+        ASSERT_NE(at, bytes.end());
+        std::int32_t original = 0;
+        std::memcpy(&original, bytes.data() + (at - bytes.begin()) + c.key.size(), 4);
+        EXPECT_EQ(original, c.key == chlist ? 73 : 1);
+        std::memcpy(bytes.data() + (at - bytes.begin()) + c.key.size(), &c.declared, 4);
+        {
+            std::ofstream out(path, std::ios::binary | std::ios::trunc);
+            out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        }
+        try {
+            (void)readImage(path);
+            ADD_FAILURE() << c.why << ": read";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.message(), "cannot read image: its OpenEXR header attribute " + c.why);
+        }
+    }
+}
+
 }  // namespace
 }  // namespace stencilref
