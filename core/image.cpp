@@ -11,7 +11,6 @@
 #include <fstream>
 #include <istream>
 #include <limits>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <new>
@@ -445,44 +444,27 @@ void writeImage(const Image& image, const std::filesystem::path& path) {
 
 namespace {
 
-/// Checks the attribute sizes of an OpenEXR file's headers against the file's size, before
-/// OpenEXR reads them: it allocates the size an attribute declares before reading its value, so
-/// a 10 KB file declaring a 1.3 GB attribute cost an allocation of 1.3 GB per open (ten seconds
-/// under AddressSanitizer; found by fuzzing). The layout is the OpenEXR file format's: magic
-/// number, version and flags (bit 12: multi-part), then per header `name\0 type\0 int32 size
-/// value` until an empty name, multi-part headers ending with one more empty name. Files of
-/// another format, and headers this cannot follow, are left to OpenImageIO to judge.
 /// How many bytes OpenEXR reads for the value of an attribute of `type` that declares `declared`
 /// bytes, the stream `in` at its first byte: OpenEXR reads the values of its fixed-layout types
 /// and channel lists by their structure, whatever size they declare, and the value of any other
 /// type by its declared size. -1 when the structure runs past the declared size (a channel
 /// list, a vector of strings). Leaves `in` anywhere within the value or at its end.
 std::int64_t exrValueBytes(std::istream& in, const std::string& type, std::int64_t declared) {
-    static const std::map<std::string, std::int64_t, std::less<>> kFixed = {{"box2f", 16},
-                                                                            {"box2i", 16},
-                                                                            {"chromaticities", 32},
-                                                                            {"compression", 1},
-                                                                            {"deepImageState", 1},
-                                                                            {"double", 8},
-                                                                            {"envmap", 1},
-                                                                            {"float", 4},
-                                                                            {"int", 4},
-                                                                            {"keycode", 28},
-                                                                            {"lineOrder", 1},
-                                                                            {"m33d", 72},
-                                                                            {"m33f", 36},
-                                                                            {"m44d", 128},
-                                                                            {"m44f", 64},
-                                                                            {"rational", 8},
-                                                                            {"tiledesc", 9},
-                                                                            {"timecode", 8},
-                                                                            {"v2d", 16},
-                                                                            {"v2f", 8},
-                                                                            {"v2i", 8},
-                                                                            {"v3d", 24},
-                                                                            {"v3f", 12},
-                                                                            {"v3i", 12}};
-    if (const auto fixed = kFixed.find(type); fixed != kFixed.end()) return fixed->second;
+    struct Fixed {
+        std::string_view type;
+        std::int64_t bytes;
+    };
+    // The layouts' sizes, as a table.
+    // clang-format off
+    static constexpr Fixed kFixed[] = {
+        {"box2f", 16}, {"box2i", 16}, {"chromaticities", 32}, {"compression", 1},
+        {"deepImageState", 1}, {"double", 8}, {"envmap", 1}, {"float", 4}, {"int", 4},
+        {"keycode", 28}, {"lineOrder", 1}, {"m33d", 72}, {"m33f", 36}, {"m44d", 128},
+        {"m44f", 64}, {"rational", 8}, {"tiledesc", 9}, {"timecode", 8}, {"v2d", 16},
+        {"v2f", 8}, {"v2i", 8}, {"v3d", 24}, {"v3f", 12}, {"v3i", 12}};
+    // clang-format on
+    for (const Fixed& fixed : kFixed)
+        if (fixed.type == type) return fixed.bytes;
     const auto int32At = [&in](std::int64_t& value) {
         unsigned char b[4];
         if (!in.read(reinterpret_cast<char*>(b), 4)) return false;
@@ -535,6 +517,15 @@ std::int64_t exrValueBytes(std::istream& in, const std::string& type, std::int64
     return declared;
 }
 
+/// Checks the attribute sizes of an OpenEXR file's headers against the file's size, before
+/// OpenEXR reads them: it allocates the size an attribute declares before reading its value, so
+/// a 10 KB file declaring a 1.3 GB attribute cost an allocation of 1.3 GB per open (ten seconds
+/// under AddressSanitizer; found by fuzzing). The layout is the OpenEXR file format's: magic
+/// number, version and flags (bit 12: multi-part), then per header `name\0 type\0 int32 size
+/// value` until an empty name, multi-part headers ending with one more empty name. Each value
+/// must take exactly the size it declares when read as OpenEXR reads it (exrValueBytes), or
+/// OpenEXR would read the rest of the header out of step with this walk. Files of another
+/// format, and headers this cannot follow, are left to OpenImageIO to judge.
 void checkExrAttributeSizes(const std::filesystem::path& path, const std::string& file,
                             const char* what) {
     std::ifstream in(path, std::ios::binary);
