@@ -3,6 +3,7 @@
 /// docs/aov.md) and string metadata. Pixel (x, y) has row 0 at the top of the image, as in every
 /// image file stencilref writes. Colour is linear RGB; PNG output is encoded to sRGB 8-bit.
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -107,8 +108,7 @@ public:
 
     /// Pixel `i` (row-major, row 0 at the top).
     void set(std::size_t i, const Colour& rgb) {
-        std::uint8_t* p = &m_bytes[3 * i];
-        p[0] = rgb[0], p[1] = rgb[1], p[2] = rgb[2];
+        std::copy(rgb.begin(), rgb.end(), m_bytes.begin() + std::ptrdiff_t(3 * i));
     }
     Colour at(int x, int y) const {
         const std::uint8_t* p = &m_bytes[3 * (std::size_t(y) * std::size_t(m_width) + x)];
