@@ -708,23 +708,25 @@ ImageReader::ImageReader(const std::filesystem::path& path, int maxSide, const c
                                         r.channels.begin())};
     }
 
-    if (r.in->format_name() == std::string("openexr")) {
-        try {
-            r.exr = std::make_unique<Imf::InputFile>(r.file.c_str());
-        } catch (const std::exception& e) {
-            r.fail(e.what());
-        }
-    }
-
     // 8- and 16-bit files (PNG textures) hold sRGB colour; float files (EXR) hold linear values.
-    r.decodeSrgb =
-        !spec.format.is_floating_point() && r.in->format_name() != std::string("openexr");
+    const bool exr = r.in->format_name() == std::string("openexr");
+    r.decodeSrgb = !spec.format.is_floating_point() && !exr;
 
     for (const OIIO::ParamValue& attribute : spec.extra_attribs) {
         const std::string name = attribute.name().string();
         if (name.size() > kMetadataPrefix.size() && name.starts_with(kMetadataPrefix) &&
             attribute.type() == OIIO::TypeString)
             r.metadata[name.substr(kMetadataPrefix.size())] = attribute.get_string();
+    }
+
+    if (exr) {
+        // OpenImageIO has given the header; OpenEXR reads the pixels. One open file is enough.
+        r.in.reset();
+        try {
+            r.exr = std::make_unique<Imf::InputFile>(r.file.c_str());
+        } catch (const std::exception& e) {
+            r.fail(e.what());
+        }
     }
 }
 

@@ -75,6 +75,28 @@ struct ExrAttribute {
     std::string value;
 };
 
+/// Overwrites int32s of the attribute `name` (of `type`) in the OpenEXR file at `path`, starting
+/// `offset` bytes after its type name (0: its declared size; 4: its value), and returns the
+/// int32 that was there.
+std::int32_t patchExrAttribute(const fs::path& path, const std::string& name,
+                               const std::string& type, std::size_t offset,
+                               const std::vector<std::int32_t>& values) {
+    std::vector<unsigned char> bytes = readBytes(path);
+    const std::string key = name + '\0' + type + '\0';
+    const auto at = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
+    const std::size_t start = std::size_t(at - bytes.begin()) + key.size() + offset;
+    if (at == bytes.end() || start + 4 * values.size() > bytes.size()) {
+        ADD_FAILURE() << path << " has no attribute " << name << " (" << type << ")";
+        return 0;
+    }
+    std::int32_t before = 0;
+    std::memcpy(&before, bytes.data() + start, 4);
+    std::memcpy(bytes.data() + start, values.data(), 4 * values.size());
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    return before;
+}
+
 /// The attributes of a single-part OpenEXR file's header, parsed from the layout in the OpenEXR
 /// file-format document: magic 76 2f 31 01, 4 version bytes, then `name\0 type\0 int32 size
 /// value` until an empty name.
@@ -888,17 +910,7 @@ TEST_F(ImageFileTest, AnExrWhoseDataWindowEndsAtIntMaxIsRefusedByOpenExr) {
     // INT_MAX − 11 .. INT_MAX. OpenEXR refuses data windows beyond ±INT_MAX / 2 itself.
     const fs::path path = dir() / "window.exr";
     writeImage(Image(16, 12), path);
-    std::vector<unsigned char> bytes = readBytes(path);
-    const std::string key = std::string("dataWindow") + '\0' + "box2i" + '\0';
-    const auto at = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
-    ASSERT_NE(at, bytes.end());
-    const std::size_t value = std::size_t(at - bytes.begin()) + key.size() + 4;  // after the size
-    const std::int32_t window[4] = {0, 2147483647 - 11, 15, 2147483647};
-    std::memcpy(bytes.data() + value, window, sizeof window);
-    {
-        std::ofstream out(path, std::ios::binary | std::ios::trunc);
-        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    }
+    patchExrAttribute(path, "dataWindow", "box2i", 4, {0, 2147483647 - 11, 15, 2147483647});
     try {
         ImageReader reader(path);
         FAIL() << "an EXR with rows up to INT_MAX was opened";
@@ -913,16 +925,7 @@ TEST_F(ImageFileTest, AnExrAttributeDeclaredLargerThanTheFileIsRefusedBeforeOpen
     // to declare 2^31 − 1 bytes, which OpenEXR would allocate before finding the end of the file.
     const fs::path path = dir() / "attribute.exr";
     writeImage(Image(4, 4), path);
-    std::vector<unsigned char> bytes = readBytes(path);
-    const std::string key = std::string("compression") + '\0' + "compression" + '\0';
-    const auto at = std::search(bytes.begin(), bytes.end(), key.begin(), key.end());
-    ASSERT_NE(at, bytes.end());
-    const std::int32_t declared = 2147483647;
-    std::memcpy(bytes.data() + (at - bytes.begin()) + key.size(), &declared, sizeof declared);
-    {
-        std::ofstream out(path, std::ios::binary | std::ios::trunc);
-        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    }
+    patchExrAttribute(path, "compression", "compression", 0, {2147483647});
     for (const bool header : {true, false}) {
         try {
             if (header)
@@ -945,31 +948,21 @@ TEST_F(ImageFileTest, AnExrAttributeWhoseValueDisagreesWithItsSizeIsRefused) {
     // disagrees would put that reading out of step with the walk that checks the sizes (a
     // fuzzed file had OpenEXR allocate 1.7 GB for a string). RGBA: 4 × (2 + 16) + 1 = 73 bytes.
     struct Case {
-        std::string key;
+        std::string name, type;
         std::int32_t declared;
         std::string why;
     };
-    const std::string chlist = std::string("channels") + '\0' + "chlist" + '\0';
-    const std::string compression = std::string("compression") + '\0' + "compression" + '\0';
     const std::vector<Case> cases = {
-        {chlist, 74, "'channels' (chlist) declares 74 bytes, but its value takes 73"},
-        {chlist, 72, "'channels' (chlist) runs past the 72 bytes it declares"},
-        {compression, 2, "'compression' (compression) declares 2 bytes, but its value takes 1"},
+        {"channels", "chlist", 74, "'channels' (chlist) declares 74 bytes, but its value takes 73"},
+        {"channels", "chlist", 72, "'channels' (chlist) runs past the 72 bytes it declares"},
+        {"compression", "compression", 2,
+         "'compression' (compression) declares 2 bytes, but its value takes 1"},
     };
     for (const Case& c : cases) {
         const fs::path path = dir() / "disagrees.exr";
         writeImage(Image(4, 4), path);
-        std::vector<unsigned char> bytes = readBytes(path);
-        const auto at = std::search(bytes.begin(), bytes.end(), c.key.begin(), c.key.end());
-        ASSERT_NE(at, bytes.end());
-        std::int32_t original = 0;
-        std::memcpy(&original, bytes.data() + (at - bytes.begin()) + c.key.size(), 4);
-        EXPECT_EQ(original, c.key == chlist ? 73 : 1);
-        std::memcpy(bytes.data() + (at - bytes.begin()) + c.key.size(), &c.declared, 4);
-        {
-            std::ofstream out(path, std::ios::binary | std::ios::trunc);
-            out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        }
+        EXPECT_EQ(patchExrAttribute(path, c.name, c.type, 0, {c.declared}),
+                  c.type == "chlist" ? 73 : 1);
         try {
             (void)readImage(path);
             ADD_FAILURE() << c.why << ": read";
