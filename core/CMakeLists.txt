@@ -4,12 +4,14 @@ add_library(stencilref_core
     atomic_file.cpp
     error.cpp
     image.cpp
+    json.cpp
     suggest.cpp
     threads.cpp
+    tool.cpp
 )
 add_library(stencilref::core ALIAS stencilref_core)
 target_include_directories(stencilref_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stencilref_core PRIVATE STENCILREF_VERSION="${STENCILREF_VERSION_STRING}")
 target_link_libraries(stencilref_core
-    PUBLIC fmt::fmt glm::glm
+    PUBLIC fmt::fmt glm::glm nlohmann_json::nlohmann_json
     PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXR TBB::tbb stencilref::warnings)

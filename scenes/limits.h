@@ -44,8 +44,6 @@ std::optional<std::string> pixelAngleProblem(double fovYDeg, int height);
 /// core.
 inline constexpr int kMaxThreads = 256;
 
-/// The deepest nesting of arrays and objects in a scene file.
-inline constexpr int kMaxJsonDepth = 64;
 /// The largest scene file read (meshes live in their own files).
 inline constexpr unsigned long long kMaxSceneFileBytes = 16ull << 20;
 

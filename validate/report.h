@@ -13,8 +13,6 @@ namespace stencilref::validate {
 
 /// The version of report.json's schema; readReportJson refuses any other.
 inline constexpr int kReportSchemaVersion = 1;
-/// The deepest nesting of arrays and objects readReportJson reads (a report nests 5 levels).
-inline constexpr int kMaxReportJsonDepth = 64;
 
 /// How one row came out.
 enum class RowStatus {

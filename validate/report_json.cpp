@@ -1,17 +1,20 @@
-// report.json: written with nlohmann's to_json, read back with every value checked and located
-// by its JSON pointer; and the merge of shard reports.
+// report.json: written and read back through one table of its fields, every value read checked
+// and located by its JSON pointer (core/json.h); and the merge of shard reports.
 
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <tuple>
+#include <type_traits>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/json.h"
 #include "validate/report.h"
 
 namespace stencilref::validate {
@@ -20,108 +23,142 @@ using nlohmann::json;
 
 namespace {
 
-/// A value that does not apply (an empty string) is null.
-json nullIfEmpty(const std::string& text) { return text.empty() ? json(nullptr) : json(text); }
+// Every key of report.json is spelled once, in the field tables below; the writer and the
+// reader walk the same table. A string field marked nullable is null in the file when empty.
 
-}  // namespace
+template <class S, class T>
+struct Field {
+    const char* key;
+    T S::*member;
+    bool nullable = false;
+};
 
-void to_json(json& j, const ClassCount& c) {
-    j = {{"name", c.name}, {"pixels", c.pixels}, {"fails", c.fails}, {"expected", c.expected}};
+template <class S, class T>
+constexpr Field<S, T> field(const char* key, T S::*member) {
+    return {key, member, false};
+}
+template <class S>
+constexpr Field<S, std::string> nullable(const char* key, std::string S::*member) {
+    return {key, member, true};
 }
 
-void to_json(json& j, const RowMetrics& m) {
-    j = {{"meanError", m.meanError},
-         {"maxError", m.maxError},
-         {"maxX", m.maxX},
-         {"maxY", m.maxY},
-         {"rmse", m.rmse},
-         {"psnr", m.psnr ? json(*m.psnr) : json(nullptr)},
-         {"p99", m.p99},
-         {"pixels", m.pixels},
-         {"pixelsOverWarn", m.pixelsOverWarn},
-         {"pixelsOverFail", m.pixelsOverFail}};
+constexpr auto fieldsOf(const ClassCount*) {
+    return std::tuple{field("name", &ClassCount::name), field("pixels", &ClassCount::pixels),
+                      field("fails", &ClassCount::fails), field("expected", &ClassCount::expected)};
 }
 
-void to_json(json& j, const RowImages& i) {
-    j = {{"reference", nullIfEmpty(i.reference)},
-         {"test", nullIfEmpty(i.test)},
-         {"diff", nullIfEmpty(i.diff)},
-         {"classes", nullIfEmpty(i.classes)},
-         {"referenceExr", nullIfEmpty(i.referenceExr)},
-         {"testExr", nullIfEmpty(i.testExr)}};
+constexpr auto fieldsOf(const RowMetrics*) {
+    return std::tuple{field("meanError", &RowMetrics::meanError),
+                      field("maxError", &RowMetrics::maxError),
+                      field("maxX", &RowMetrics::maxX),
+                      field("maxY", &RowMetrics::maxY),
+                      field("rmse", &RowMetrics::rmse),
+                      field("psnr", &RowMetrics::psnr),
+                      field("p99", &RowMetrics::p99),
+                      field("pixels", &RowMetrics::pixels),
+                      field("pixelsOverWarn", &RowMetrics::pixelsOverWarn),
+                      field("pixelsOverFail", &RowMetrics::pixelsOverFail)};
 }
 
-void to_json(json& j, const Row& r) {
-    j = {{"scene", r.scene},
-         {"sceneFile", r.sceneFile},
-         {"set", r.set},
-         {"reference", r.reference},
-         {"variant", r.variant},
-         {"expected", r.expected},
-         {"status", rowStatusName(r.status)},
-         {"verdict", nullIfEmpty(r.verdict)},
-         {"reason", nullIfEmpty(r.reason)},
-         {"message", nullIfEmpty(r.message)},
-         {"classes", r.classes},
-         {"metrics", r.metrics},
-         {"images", r.images},
-         {"commands", r.commands},
-         {"seconds", r.seconds}};
+constexpr auto fieldsOf(const RowImages*) {
+    return std::tuple{nullable("reference", &RowImages::reference),
+                      nullable("test", &RowImages::test),
+                      nullable("diff", &RowImages::diff),
+                      nullable("classes", &RowImages::classes),
+                      nullable("referenceExr", &RowImages::referenceExr),
+                      nullable("testExr", &RowImages::testExr)};
 }
 
-void to_json(json& j, const GoldenCheck& g) {
-    j = {{"scene", g.scene},
-         {"set", g.set},
-         {"exact", g.exact},
-         {"why", nullIfEmpty(g.why)},
-         {"status", rowStatusName(g.status)},
-         {"message", nullIfEmpty(g.message)}};
+constexpr auto fieldsOf(const Row*) {
+    return std::tuple{field("scene", &Row::scene),      field("sceneFile", &Row::sceneFile),
+                      field("set", &Row::set),          field("reference", &Row::reference),
+                      field("variant", &Row::variant),  field("expected", &Row::expected),
+                      field("status", &Row::status),    nullable("verdict", &Row::verdict),
+                      nullable("reason", &Row::reason), nullable("message", &Row::message),
+                      field("classes", &Row::classes),  field("metrics", &Row::metrics),
+                      field("images", &Row::images),    field("commands", &Row::commands),
+                      field("seconds", &Row::seconds)};
 }
 
-void to_json(json& j, const ReportSettings& s) {
-    j = {{"toolVersion", s.toolVersion},
-         {"spp", s.spp},
-         {"testMode", s.testMode},
-         {"shard", nullIfEmpty(s.shard)},
-         {"scenes", s.scenes}};
+constexpr auto fieldsOf(const GoldenCheck*) {
+    return std::tuple{
+        field("scene", &GoldenCheck::scene),   field("set", &GoldenCheck::set),
+        field("exact", &GoldenCheck::exact),   nullable("why", &GoldenCheck::why),
+        field("status", &GoldenCheck::status), nullable("message", &GoldenCheck::message)};
 }
 
-void to_json(json& j, const Environment& e) {
-    j = {{"cpu", e.cpu},
-         {"isa", e.isa},
-         {"embreeVersion", e.embreeVersion},
-         {"mesaVersion", e.mesaVersion},
-         {"llvmVersion", e.llvmVersion},
-         {"glRenderer", e.glRenderer},
-         {"openImageIOVersion", e.openImageIOVersion}};
+constexpr auto fieldsOf(const ReportSettings*) {
+    return std::tuple{
+        field("toolVersion", &ReportSettings::toolVersion), field("spp", &ReportSettings::spp),
+        field("testMode", &ReportSettings::testMode), nullable("shard", &ReportSettings::shard),
+        field("scenes", &ReportSettings::scenes)};
 }
 
-void to_json(json& j, const Report& r) {
-    j = {{"schemaVersion", r.schemaVersion},
-         {"status", rowStatusName(r.status())},
-         {"exitCode", r.exitCode()},
-         {"settings", r.settings},
-         {"environment", r.environment},
-         {"rows", r.rows},
-         {"goldens", r.goldens},
-         {"goldensUpdated", r.goldensUpdated},
-         {"totalSeconds", r.totalSeconds},
-         {"cpuSeconds", r.cpuSeconds},
-         {"slowestScene", nullIfEmpty(r.slowestScene)},
-         {"slowestSeconds", r.slowestSeconds}};
+constexpr auto fieldsOf(const Environment*) {
+    return std::tuple{field("cpu", &Environment::cpu),
+                      field("isa", &Environment::isa),
+                      field("embreeVersion", &Environment::embreeVersion),
+                      field("mesaVersion", &Environment::mesaVersion),
+                      field("llvmVersion", &Environment::llvmVersion),
+                      field("glRenderer", &Environment::glRenderer),
+                      field("openImageIOVersion", &Environment::openImageIOVersion)};
 }
 
-std::string reportJson(const Report& report) {
-    return json(report).dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+/// Report's stored fields; "status" and "exitCode" are written from them and never read.
+constexpr auto fieldsOf(const Report*) {
+    return std::tuple{field("schemaVersion", &Report::schemaVersion),
+                      field("settings", &Report::settings),
+                      field("environment", &Report::environment),
+                      field("rows", &Report::rows),
+                      field("goldens", &Report::goldens),
+                      field("goldensUpdated", &Report::goldensUpdated),
+                      field("totalSeconds", &Report::totalSeconds),
+                      field("cpuSeconds", &Report::cpuSeconds),
+                      nullable("slowestScene", &Report::slowestScene),
+                      field("slowestSeconds", &Report::slowestSeconds)};
 }
 
-namespace {
+template <class T>
+concept Tabled = requires {
+    fieldsOf(static_cast<const T*>(nullptr));
+};
+
+template <class T>
+json toJson(const T& value);
+
+template <class T>
+json fieldJson(const T& value, bool nullable) {
+    if constexpr (std::is_same_v<T, std::string>)
+        if (nullable && value.empty()) return nullptr;
+    return toJson(value);
+}
+
+template <class T>
+json toJson(const T& value) {
+    if constexpr (Tabled<T>) {
+        json j = json::object();
+        std::apply(
+            [&](const auto&... f) { ((j[f.key] = fieldJson(value.*f.member, f.nullable)), ...); },
+            fieldsOf(&value));
+        return j;
+    } else if constexpr (std::is_same_v<T, RowStatus>) {
+        return rowStatusName(value);
+    } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+        return value ? json(*value) : json(nullptr);
+    } else if constexpr (requires { value.begin(); } && !std::is_same_v<T, std::string>) {
+        json j = json::array();
+        for (const auto& item : value) j.push_back(toJson(item));
+        return j;
+    } else {
+        return value;
+    }
+}
 
 /// A JSON value being read and where it is: its file and JSON pointer. Every accessor throws
 /// stencilref::Error naming both when the value is missing or of the wrong type.
 class Node {
 public:
-    Node(const json& value, const std::string& file, std::string pointer)
+    Node(const Json& value, const std::string& file, std::string pointer)
         : m_value(value), m_file(file), m_pointer(std::move(pointer)) {}
 
     [[noreturn]] void fail(const std::string& what) const {
@@ -130,7 +167,7 @@ public:
     Node operator[](const char* key) const {
         if (!m_value.is_object()) fail("expected an object, got " + shown());
         const auto it = m_value.find(key);
-        const std::string pointer = m_pointer + "/" + key;
+        const std::string pointer = jsonPointer(m_pointer, key);
         if (it == m_value.end()) throw Error(m_file, pointer, "missing");
         return Node(*it, m_file, pointer);
     }
@@ -138,140 +175,70 @@ public:
         if (!m_value.is_array()) fail("expected an array, got " + shown());
         std::vector<Node> out;
         for (std::size_t i = 0; i < m_value.size(); ++i)
-            out.emplace_back(m_value[i], m_file, fmt::format("{}/{}", m_pointer, i));
+            out.emplace_back(m_value[i], m_file, jsonPointer(m_pointer, i));
         return out;
     }
-    std::string text() const {
+    bool isNull() const { return m_value.is_null(); }
+
+    void read(std::string& out) const {
         if (!m_value.is_string()) fail("expected a string, got " + shown());
-        return m_value.get<std::string>();
+        out = m_value.get<std::string>();
     }
-    /// A string, or null for empty.
-    std::string textOrNull() const { return m_value.is_null() ? std::string() : text(); }
-    bool flag() const {
+    void read(bool& out) const {
         if (!m_value.is_boolean()) fail("expected true or false, got " + shown());
-        return m_value.get<bool>();
+        out = m_value.get<bool>();
     }
-    double number() const {
+    void read(double& out) const {
         if (!m_value.is_number()) fail("expected a number, got " + shown());
-        return m_value.get<double>();
+        out = m_value.get<double>();
     }
-    std::optional<double> numberOrNull() const {
-        return m_value.is_null() ? std::nullopt : std::optional<double>(number());
+    void read(std::optional<double>& out) const {
+        if (m_value.is_null()) return out.reset();
+        read(out.emplace());
     }
-    int integer() const {
+    void read(int& out) const {
         if (!m_value.is_number_integer()) fail("expected an integer, got " + shown());
         const auto v = m_value.get<long long>();
         if (v < -2147483647LL || v > 2147483647LL) fail("integer out of range: " + shown());
-        return static_cast<int>(v);
+        out = static_cast<int>(v);
     }
-    std::size_t count() const {
+    void read(std::size_t& out) const {
         if (!m_value.is_number_unsigned()) fail("expected a non-negative integer, got " + shown());
-        return m_value.get<std::size_t>();
+        out = m_value.get<std::size_t>();
     }
-    RowStatus status() const {
-        const std::string name = text();
+    void read(RowStatus& out) const {
+        std::string name;
+        read(name);
         for (const RowStatus s : {RowStatus::Pass, RowStatus::Fail, RowStatus::Error})
-            if (name == rowStatusName(s)) return s;
+            if (name == rowStatusName(s)) return void(out = s);
         fail(fmt::format("expected \"pass\", \"fail\" or \"error\", got {}", shown()));
     }
-    std::vector<std::string> texts() const {
-        std::vector<std::string> out;
-        for (const Node& item : items()) out.push_back(item.text());
-        return out;
+    template <class T>
+    void read(std::vector<T>& out) const {
+        out.clear();
+        for (const Node& item : items()) item.read(out.emplace_back());
+    }
+    template <Tabled T>
+    void read(T& out) const {
+        std::apply(
+            [&](const auto&... f) { (((*this)[f.key].readField(out.*f.member, f.nullable)), ...); },
+            fieldsOf(&out));
     }
 
 private:
-    std::string shown() const {
-        std::string dump = m_value.dump(-1, ' ', false, json::error_handler_t::replace);
-        return dump.size() > 60 ? dump.substr(0, 57) + "..." : dump;
+    template <class T>
+    void readField(T& out, bool nullable) const {
+        if constexpr (std::is_same_v<T, std::string>)
+            if (nullable && m_value.is_null()) return out.clear();
+        read(out);
     }
 
-    const json& m_value;
+    std::string shown() const { return showJson(m_value); }
+
+    const Json& m_value;
     const std::string& m_file;
     std::string m_pointer;
 };
-
-ClassCount readClass(const Node& n) {
-    return {n["name"].text(), n["pixels"].count(), n["fails"].flag(), n["expected"].flag()};
-}
-
-RowMetrics readMetrics(const Node& n) {
-    RowMetrics m;
-    m.meanError = n["meanError"].number();
-    m.maxError = n["maxError"].number();
-    m.maxX = n["maxX"].integer();
-    m.maxY = n["maxY"].integer();
-    m.rmse = n["rmse"].number();
-    m.psnr = n["psnr"].numberOrNull();
-    m.p99 = n["p99"].number();
-    m.pixels = n["pixels"].count();
-    m.pixelsOverWarn = n["pixelsOverWarn"].count();
-    m.pixelsOverFail = n["pixelsOverFail"].count();
-    return m;
-}
-
-RowImages readImages(const Node& n) {
-    return {n["reference"].textOrNull(), n["test"].textOrNull(),         n["diff"].textOrNull(),
-            n["classes"].textOrNull(),   n["referenceExr"].textOrNull(), n["testExr"].textOrNull()};
-}
-
-Row readRow(const Node& n) {
-    Row r;
-    r.scene = n["scene"].text();
-    r.sceneFile = n["sceneFile"].text();
-    r.set = n["set"].integer();
-    r.reference = n["reference"].text();
-    r.variant = n["variant"].text();
-    r.expected = n["expected"].text();
-    r.status = n["status"].status();
-    r.verdict = n["verdict"].textOrNull();
-    r.reason = n["reason"].textOrNull();
-    r.message = n["message"].textOrNull();
-    for (const Node& c : n["classes"].items()) r.classes.push_back(readClass(c));
-    r.metrics = readMetrics(n["metrics"]);
-    r.images = readImages(n["images"]);
-    r.commands = n["commands"].texts();
-    r.seconds = n["seconds"].number();
-    return r;
-}
-
-GoldenCheck readGolden(const Node& n) {
-    return {n["scene"].text(),     n["set"].integer(),   n["exact"].flag(),
-            n["why"].textOrNull(), n["status"].status(), n["message"].textOrNull()};
-}
-
-ReportSettings readSettings(const Node& n) {
-    return {n["toolVersion"].text(), n["spp"].integer(), n["testMode"].flag(),
-            n["shard"].textOrNull(), n["scenes"].texts()};
-}
-
-Environment readEnvironment(const Node& n) {
-    return {n["cpu"].text(),
-            n["isa"].text(),
-            n["embreeVersion"].text(),
-            n["mesaVersion"].text(),
-            n["llvmVersion"].text(),
-            n["glRenderer"].text(),
-            n["openImageIOVersion"].text()};
-}
-
-Report readReport(const Node& n) {
-    Report r;
-    r.schemaVersion = n["schemaVersion"].integer();
-    if (r.schemaVersion != kReportSchemaVersion)
-        n["schemaVersion"].fail(fmt::format("schema version {}, this stencilref reads version {}",
-                                            r.schemaVersion, kReportSchemaVersion));
-    r.settings = readSettings(n["settings"]);
-    r.environment = readEnvironment(n["environment"]);
-    for (const Node& row : n["rows"].items()) r.rows.push_back(readRow(row));
-    for (const Node& golden : n["goldens"].items()) r.goldens.push_back(readGolden(golden));
-    r.goldensUpdated = n["goldensUpdated"].flag();
-    r.totalSeconds = n["totalSeconds"].number();
-    r.cpuSeconds = n["cpuSeconds"].number();
-    r.slowestScene = n["slowestScene"].textOrNull();
-    r.slowestSeconds = n["slowestSeconds"].number();
-    return r;
-}
 
 std::string readText(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
@@ -282,43 +249,27 @@ std::string readText(const std::filesystem::path& path) {
     return text.str();
 }
 
-/// The line and column of byte `offset` (1-based) of `text`.
-std::string lineColumn(const std::string& text, std::size_t offset) {
-    offset = std::min(offset, text.size());
-    std::size_t line = 1, column = 1;
-    for (std::size_t i = 0; i + 1 < offset; ++i) {
-        if (text[i] == '\n')
-            ++line, column = 1;
-        else
-            ++column;
-    }
-    return fmt::format("line {}, column {}", line, column);
-}
-
 }  // namespace
+
+std::string reportJson(const Report& report) {
+    json j = toJson(report);
+    j["status"] = rowStatusName(report.status());
+    j["exitCode"] = report.exitCode();
+    return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+}
 
 Report readReportJson(const std::filesystem::path& path) {
     const std::string file = path.string();
-    const std::string text = readText(path);
-    json root;
-    try {
-        // Every later walk over the document (the values that errors show are dumped
-        // recursively) goes as deep as the file nests: refuse nesting no report has while
-        // parsing, which nlohmann does without recursion.
-        root = json::parse(text, [&](int depth, json::parse_event_t event, json&) {
-            if ((event == json::parse_event_t::object_start ||
-                 event == json::parse_event_t::array_start) &&
-                depth >= kMaxReportJsonDepth)
-                throw Error(file,
-                            fmt::format("JSON nested deeper than {} levels", kMaxReportJsonDepth));
-            return true;
-        });
-    } catch (const json::parse_error& e) {
-        throw Error(file, lineColumn(text, e.byte), "not valid JSON");
-    } catch (const json::exception& e) {
-        throw Error(file, std::string("not valid JSON: ") + e.what());
-    }
-    return readReport(Node(root, file, ""));
+    const JsonDocument document = parseJson(readText(path), file);
+    const Node root(document.value, file, "");
+    Report report;
+    root["schemaVersion"].read(report.schemaVersion);
+    if (report.schemaVersion != kReportSchemaVersion)
+        root["schemaVersion"].fail(
+            fmt::format("schema version {}, this stencilref reads version {}", report.schemaVersion,
+                        kReportSchemaVersion));
+    root.read(report);
+    return report;
 }
 
 namespace {

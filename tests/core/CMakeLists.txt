@@ -2,6 +2,7 @@ stencilref_add_test(core
     aov_test.cpp
     atomic_file_test.cpp
     image_test.cpp
+    json_test.cpp
     suggest_test.cpp
 )
 # OpenImageIO writes the half-float files that stencilref itself never writes.

@@ -16,31 +16,17 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "tests/support/temp_dir.h"
 
 namespace stencilref {
 namespace {
 
 namespace fs = std::filesystem;
 
-class OutputSetTest : public ::testing::Test {
+class OutputSetTest : public testing::TempDirTest {
 protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        m_dir = fs::temp_directory_path() /
-                ("stencilref-atomic-" + std::to_string(::getpid()) + "-" + info->name());
-        fs::remove_all(m_dir);
-        fs::create_directories(m_dir);
-    }
-    void TearDown() override { fs::remove_all(m_dir); }
+    OutputSetTest() : TempDirTest("stencilref-atomic") {}
 
-    const fs::path& dir() const { return m_dir; }
-
-    std::set<std::string> listing() const {
-        std::set<std::string> names;
-        for (const auto& entry : fs::directory_iterator(m_dir))
-            names.insert(entry.path().filename().string());
-        return names;
-    }
     static std::string read(const fs::path& path) {
         std::ifstream in(path, std::ios::binary);
         std::ostringstream text;
@@ -54,9 +40,6 @@ protected:
     static auto writing(const std::string& text) {
         return [text](const fs::path& temporary) { put(temporary, text); };
     }
-
-private:
-    fs::path m_dir;
 };
 
 TEST_F(OutputSetTest, KindsOfTargets) {

@@ -27,6 +27,7 @@
 #include "core/aov.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "tests/support/temp_dir.h"
 
 namespace stencilref {
 namespace {
@@ -37,29 +38,9 @@ namespace fs = std::filesystem;
 // Helpers
 
 /// A fresh, empty folder per test, removed afterwards.
-class ImageFileTest : public ::testing::Test {
+class ImageFileTest : public testing::TempDirTest {
 protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        m_dir = fs::temp_directory_path() / ("stencilref-core-test-" + std::to_string(::getpid()) +
-                                             "-" + info->test_suite_name() + "-" + info->name());
-        fs::remove_all(m_dir);
-        fs::create_directories(m_dir);
-    }
-    void TearDown() override { fs::remove_all(m_dir); }
-
-    const fs::path& dir() const { return m_dir; }
-
-    /// The names in dir(), sorted.
-    std::set<std::string> listing() const {
-        std::set<std::string> names;
-        for (const auto& entry : fs::directory_iterator(m_dir))
-            names.insert(entry.path().filename().string());
-        return names;
-    }
-
-private:
-    fs::path m_dir;
+    ImageFileTest() : TempDirTest("stencilref-core-test") {}
 };
 
 std::vector<unsigned char> readBytes(const fs::path& path) {

@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/image.h"
+#include "core/json.h"
 #include "scenes/limits.h"
 #include "scenes/scenes.h"
 

@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/json.h"
+#include "tests/support/temp_dir.h"
 #include "tests/validate/sample_report.h"
 #include "validate/report.h"
 
@@ -22,19 +24,12 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using testing::sampleReport;
 
-class ReportJsonTest : public ::testing::Test {
+class ReportJsonTest : public stencilref::testing::TempDirTest {
 protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        m_dir = fs::temp_directory_path() /
-                ("stencilref-report-json-" + std::to_string(::getpid()) + "-" + info->name());
-        fs::remove_all(m_dir);
-        fs::create_directories(m_dir);
-    }
-    void TearDown() override { fs::remove_all(m_dir); }
+    ReportJsonTest() : TempDirTest("stencilref-report-json") {}
 
     fs::path write(const std::string& text) const {
-        const fs::path path = m_dir / "report.json";
+        const fs::path path = dir() / "report.json";
         std::ofstream(path, std::ios::binary) << text;
         return path;
     }
@@ -50,9 +45,6 @@ protected:
         ADD_FAILURE() << "no error for " << j.dump();
         return Error({}, {});
     }
-
-private:
-    fs::path m_dir;
 };
 
 TEST_F(ReportJsonTest, RoundTripGivesTheSameReport) {
@@ -125,8 +117,8 @@ TEST_F(ReportJsonTest, NotAnObjectOrNotJsonIsRefused) {
     EXPECT_THROW(readReportJson(path.parent_path() / "none.json"), Error);
 }
 
-// Found by fuzz/fuzz_report.cpp: a value nested thousands of levels deep overflowed the stack
-// when the error message dumped it.
+// Found by the report fuzzer (fuzz/harness.cpp): a value nested thousands of levels deep overflowed
+// the stack when the error message dumped it.
 TEST_F(ReportJsonTest, DeepNestingIsRefusedWithoutRecursion) {
     const std::size_t depth = 100000;
     const std::string deep = std::string(depth, '[') + std::string(depth, ']');
@@ -140,8 +132,7 @@ TEST_F(ReportJsonTest, DeepNestingIsRefusedWithoutRecursion) {
         }
     }
     // As deep as the limit is still read (and refused for what it holds, not for its depth).
-    const std::string limit =
-        std::string(kMaxReportJsonDepth, '[') + std::string(kMaxReportJsonDepth, ']');
+    const std::string limit = std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']');
     try {
         readReportJson(write(limit));
         FAIL() << "no error";
