@@ -13,6 +13,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "compare/compare.h"
+#include "raster/raster.h"
 #include "raytrace/raytrace.h"
 
 namespace stencilref::cli {
@@ -52,12 +54,12 @@ int runTrace(const TraceOptions& options);
 
 /// `stencilref raster SCENE -o FILE [...]`.
 struct RasterOptions {
-    std::string scene;                ///< the scene file
-    std::string output;               ///< the image, .exr (every AOV) or .png
-    std::string png;                  ///< also an sRGB PNG of the colour here, or empty
-    std::string variant = "stencil";  ///< "stencil" or "naive"
+    std::string scene;   ///< the scene file
+    std::string output;  ///< the image, .exr (every AOV) or .png
+    std::string png;     ///< also an sRGB PNG of the colour here, or empty
+    std::string variant = raster::kStencilVariant;  ///< raster::kStencilVariant or kNaiveVariant
     /// Per row of raster::protectionTable(), in its order: whether its --no-... toggle was given.
-    std::array<bool, 7> off{};
+    std::array<bool, raster::kProtectionCount> off{};
     int spp = 1;                    ///< samples per pixel
     int threads = 0;                ///< llvmpipe threads, 0 = one per core
     std::string json;               ///< where to write the result as JSON ("-" = stdout), or empty
@@ -113,15 +115,15 @@ struct CompareOptions {
     std::string test;       ///< the image under test
     std::string json;       ///< where to write the result as JSON ("-" = stdout), or empty
     std::string diffMap;    ///< the diff map PNG, or empty
-    double diffScale = 10.0;
-    std::string classMap;  ///< the class map PNG, or empty
-    double fail = 3.0;     ///< 1/255 units
-    double warn = 1.0;     ///< 1/255 units
+    double diffScale = compare::kDefaultDiffScale;
+    std::string classMap;                          ///< the class map PNG, or empty
+    double fail = compare::kDefaultFailThreshold;  ///< 1/255 units
+    double warn = compare::kDefaultWarnThreshold;  ///< 1/255 units
     /// `--fail-percent` as given, empty when not (its default depends on the diagnosis; CLI11
     /// has no optional values).
     std::string failPercentText;
-    int edgeRadius = 1;
-    double edgeBudget = 0.5;
+    int edgeRadius = compare::kDefaultEdgeRadius;
+    double edgeBudget = compare::kDefaultEdgeBudget;
     std::string channels;  ///< AOV channels to compare, "name[:tolerance],..."
     std::string space = "srgb";
     bool perceptual = false;

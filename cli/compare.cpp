@@ -87,8 +87,6 @@ namespace {
 
 /// The version of the JSON schema; raised whenever a key changes meaning or goes away.
 constexpr int kJsonVersion = 1;
-/// Rows per band when the pair is compared as it is read (about 4 MB per RGBA band at 3840 wide).
-constexpr int kBandRows = 64;
 
 /// Registers the flags of `compare` on `sub`, writing into `o`.
 void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
@@ -128,19 +126,20 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
     sub.add_option("--fail-percent", o.failPercentText,
                    "Share of the image (%) allowed to fail: without the diagnosis all failing "
                    "pixels (default: 0, as idiff); with it reflection_mismatch, missing_shadow "
-                   "and other together (default: 0.1)")
+                   "and other together (default: " +
+                       formatNumber(compare::kDefaultDiagnosedFailPercent) + ")")
         ->type_name("P")
-        ->check(numberIn(0.0, 100.0));
+        ->check(numberIn(0.0, compare::kMaxPercent));
     sub.add_option("--edge-radius", o.edgeRadius,
                    "A failing pixel this close (px) to a reference discontinuity is 'edge' when "
                    "the two-way search matches it")
         ->type_name("PX")
         ->capture_default_str()
-        ->check(integerIn(0, 64));
+        ->check(integerIn(0, compare::kMaxEdgeRadius));
     sub.add_option("--edge-budget", o.edgeBudget, "Share of the image (%) 'edge' pixels may cover")
         ->type_name("P")
         ->capture_default_str()
-        ->check(numberIn(0.0, 100.0));
+        ->check(numberIn(0.0, compare::kMaxPercent));
     sub.add_option("--channels", o.channels,
                    "Also compare these channels: A (like colour) and AOVs, raw, NAME or "
                    "NAME:TOLERANCE, comma-separated, e.g. objectId,Z:0.001 (default: R,G,B only)")
@@ -288,7 +287,7 @@ std::string verdictLine(const compare::CompareResult& r) {
     return fmt::format("{}: {}", status, r.reason);
 }
 
-nlohmann::json imageJson(const std::string& file, const compare::ImageHeader& image, bool known) {
+nlohmann::json imageJson(const std::string& file, const compare::ImageInfo& image, bool known) {
     return {{"file", file},
             {"width", image.width},
             {"height", image.height},
@@ -298,8 +297,8 @@ nlohmann::json imageJson(const std::string& file, const compare::ImageHeader& im
 }
 
 nlohmann::json resultJson(const CompareOptions& o, const compare::CompareConfig& config,
-                          const compare::CompareResult& r, const compare::ImageHeader& reference,
-                          const compare::ImageHeader& test) {
+                          const compare::CompareResult& r, const compare::ImageInfo& reference,
+                          const compare::ImageInfo& test) {
     using namespace compare;
     nlohmann::json aovs = nlohmann::json::array();
     for (const ChannelTolerance& c : config.channels)
@@ -310,7 +309,7 @@ nlohmann::json resultJson(const CompareOptions& o, const compare::CompareConfig&
         legend.push_back({{"class", className(ArtifactClass(c))},
                           {"colour", {colour[0], colour[1], colour[2]}}});
     }
-    const double failPercent = config.failPercent.value_or(r.diagnosis.ran ? 0.1 : 0.0);
+    const double failPercent = compare::effectiveFailPercent(config, r.diagnosis.ran);
     return {
         {"schema", "stencilref-compare"},
         {"version", kJsonVersion},
@@ -369,38 +368,19 @@ int runCompare(const CompareOptions& o) {
     outputs.addImage(o.diffMap);
     outputs.addImage(o.classMap);
 
-    compare::ImageHeader refHeader, testHeader;
-    compare::CompareResult result;
-    {
-        ImageReader refReader(o.reference, scenes::kMaxImageSide, "image");
-        ImageReader testReader(o.test, scenes::kMaxImageSide, "image");
-        const auto header = [](const ImageReader& r) {
-            return compare::ImageHeader{r.width(), r.height(), r.channelNames(), r.metadata()};
-        };
-        refHeader = header(refReader);
-        testHeader = header(testReader);
-        // Without the diagnosis, maps or the perceptual metric, no pixel is needed twice: the
-        // pair is compared in bands of rows as it is read, and neither image is held whole.
-        if (!compare::canDiagnose(refHeader.channels) && !o.perceptual && o.diffMap.empty() &&
-            o.classMap.empty()) {
-            compare::BandComparison bands(refHeader, testHeader, config);
-            Image refBand = refReader.makeBand(kBandRows),
-                  testBand = testReader.makeBand(kBandRows);
-            for (int y = 0; y < refHeader.height;) {
-                const int rows = refReader.readRows(y, refBand);
-                testReader.readRows(y, testBand);
-                bands.addRows(refBand, testBand, y, rows);
-                y += rows;
-            }
-            result = bands.finish();
-        }
+    compare::FileReadOptions read;
+    read.maxSide = scenes::kMaxImageSide;
+    read.keepImages = !o.diffMap.empty() || !o.classMap.empty();
+    compare::FileComparison files;
+    try {
+        files = compare::compareFiles(o.reference, o.test, config, read);
+    } catch (const compare::ForceableError& e) {
+        throw Error(e.file(), e.location(), e.message() + " (--force)");
     }
-    if (result.width == 0) {
-        // One after the other: OpenEXR already decodes each file on every core, and reading
-        // both at once would hold two files' decoding buffers at the same time.
-        const Image reference = readImage(o.reference, scenes::kMaxImageSide, "image");
-        const Image test = readImage(o.test, scenes::kMaxImageSide, "image");
-        result = compare::compare(reference, test, config);
+    const compare::CompareResult& result = files.result;
+    if (read.keepImages) {
+        const Image& reference = *files.referenceImage;
+        const Image& test = *files.testImage;
         // libpng compresses on one thread: the diff map's PNG is written on another while the
         // class map is made and written.
         std::future<void> diffWritten;
@@ -412,15 +392,10 @@ int runCompare(const CompareOptions& o) {
         if (!o.classMap.empty())
             outputs.stageImage(compare::makeClassMap(reference, result), o.classMap);
         if (diffWritten.valid()) diffWritten.get();
-    } else if (compare::wantsHints(result.metrics)) {
-        // Differing nearly everywhere: worth reading both whole once more for the hints.
-        result.hints =
-            compare::findHints(readImage(o.reference, scenes::kMaxImageSide, "image"),
-                               readImage(o.test, scenes::kMaxImageSide, "image"), config);
     }
     if (!o.json.empty())
-        outputs.stageText(o.json,
-                          resultJson(o, config, result, refHeader, testHeader).dump(2) + "\n");
+        outputs.stageText(
+            o.json, resultJson(o, config, result, files.reference, files.test).dump(2) + "\n");
     outputs.commit();
 
     if (o.json != "-") {

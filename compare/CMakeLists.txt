@@ -2,6 +2,7 @@
 add_library(stencilref_compare
     compare.cpp
     diagnosis.cpp
+    files.cpp
     hints.cpp
     maps.cpp
     metadata.cpp

@@ -59,12 +59,12 @@ void checkConfig(const CompareConfig& c) {
         throw bad(fmt::format("fail threshold {} is not a non-negative number", c.failThreshold));
     if (!(c.warnThreshold >= 0.0) || !std::isfinite(c.warnThreshold))
         throw bad(fmt::format("warn threshold {} is not a non-negative number", c.warnThreshold));
-    if (c.failPercent && !(*c.failPercent >= 0.0 && *c.failPercent <= 100.0))
-        throw bad(fmt::format("fail percentage {} is not in [0, 100]", *c.failPercent));
-    if (!(c.edgeBudget >= 0.0 && c.edgeBudget <= 100.0))
-        throw bad(fmt::format("edge budget {} is not in [0, 100]", c.edgeBudget));
-    if (c.edgeRadius < 0 || c.edgeRadius > 64)
-        throw bad(fmt::format("edge radius {} is not in [0, 64]", c.edgeRadius));
+    if (c.failPercent && !(*c.failPercent >= 0.0 && *c.failPercent <= kMaxPercent))
+        throw bad(fmt::format("fail percentage {} is not in [0, {}]", *c.failPercent, kMaxPercent));
+    if (!(c.edgeBudget >= 0.0 && c.edgeBudget <= kMaxPercent))
+        throw bad(fmt::format("edge budget {} is not in [0, {}]", c.edgeBudget, kMaxPercent));
+    if (c.edgeRadius < 0 || c.edgeRadius > kMaxEdgeRadius)
+        throw bad(fmt::format("edge radius {} is not in [0, {}]", c.edgeRadius, kMaxEdgeRadius));
     if (c.threads < 0) throw bad(fmt::format("thread count {} is negative", c.threads));
     for (const ChannelTolerance& ch : c.channels) {
         if (ch.name.empty()) throw bad("an empty channel name");
@@ -115,7 +115,7 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
                             "be diagnosed)",
                             d.undiagnosedPixels, fmt::join(names, ", ")));
         }
-        const double percent = c.failPercent.value_or(0.1);
+        const double percent = effectiveFailPercent(c, true);
         const std::size_t rest = count(ArtifactClass::ReflectionMismatch) +
                                  count(ArtifactClass::MissingShadow) + count(ArtifactClass::Other) -
                                  d.undiagnosedPixels;
@@ -128,7 +128,7 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
     } else {
         if (m.nonfinitePixels > 0)
             failures.push_back(fmt::format("{} with NaN or Inf", m.nonfinitePixels));
-        const double percent = c.failPercent.value_or(0.0);
+        const double percent = effectiveFailPercent(c, false);
         const std::size_t budget = budgetPixels(percent, m.pixels);
         if (m.pixelsOverFail > budget)
             failures.push_back(
@@ -213,8 +213,9 @@ AovPlanes aovPlanes(const Image& image) {
 std::vector<VirtualImage> virtualImages(const Image& image) {
     std::vector<VirtualImage> out;
     for (const std::string& name : image.channelNames()) {
-        if (!name.starts_with("virtual") || !name.ends_with(".R")) continue;
-        const int id = std::stoi(name.substr(7, name.size() - 9));
+        const auto parsed = aov::parseVirtualChannel(name);
+        if (!parsed || parsed->component != 'R') continue;
+        const int id = parsed->mirrorObjectId;
         VirtualImage v;
         v.mirrorId = id;
         v.planes.count = 3;
@@ -236,7 +237,7 @@ std::vector<ArtifactClass> failingClasses(const CompareResult& result,
     if (!d.ran) return failing;
     const std::size_t pixels = result.metrics.pixels;
     const std::size_t edgeBudget = budgetPixels(config.edgeBudget, pixels);
-    const std::size_t budget = budgetPixels(config.failPercent.value_or(0.1), pixels);
+    const std::size_t budget = budgetPixels(effectiveFailPercent(config, true), pixels);
     for (int k = 1; k <= kClassCount; ++k) {
         const auto cls = ArtifactClass(k);
         std::size_t count = d.of(cls).pixels;
@@ -258,7 +259,7 @@ namespace {
 
 /// The checks both entry points make before any pixel: the config, the sizes, the asked
 /// channels, the metadata. Fills the result's size, space and provenance.
-void checkPair(const ImageHeader& reference, const ImageHeader& test, const CompareConfig& config,
+void checkPair(const ImageInfo& reference, const ImageInfo& test, const CompareConfig& config,
                CompareResult& result) {
     checkConfig(config);
     const std::string& refName = config.referenceName;
@@ -281,7 +282,7 @@ void checkPair(const ImageHeader& reference, const ImageHeader& test, const Comp
     result.provenance = detail::checkProvenance(reference, test, config, result.notes);
 }
 
-detail::MetricsInput metricsInput(const ImageHeader& reference, const CompareConfig& config,
+detail::MetricsInput metricsInput(const ImageInfo& reference, const CompareConfig& config,
                                   bool keepState) {
     detail::MetricsInput in;
     in.width = reference.width;
@@ -324,7 +325,7 @@ bool wantsHints(const Metrics& m) {
     return double(m.pixelsOverFail) > kHintFailPercent / 100.0 * double(m.pixels);
 }
 
-ImageHeader headerOf(const Image& image) {
+ImageInfo headerOf(const Image& image) {
     return {image.width(), image.height(), image.channelNames(), image.metadata()};
 }
 
@@ -333,7 +334,7 @@ bool canDiagnose(const std::vector<std::string>& referenceChannels) {
 }
 
 CompareResult compare(const Image& reference, const Image& test, const CompareConfig& config) {
-    const ImageHeader refHeader = headerOf(reference);
+    const ImageInfo refHeader = headerOf(reference);
     CompareResult result;
     checkPair(refHeader, headerOf(test), config, result);
 
@@ -363,7 +364,7 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
         d.shadowAlpha = result.provenance.shadowAlpha;
         result.diagnosis = detail::diagnose(d, classMap);
     } else {
-        if (missing.size() < 5)
+        if (missing.size() < detail::kDiagnosisAovs.size())
             result.notes.push_back(fmt::format("{} has only some of the AOVs (no {}): no diagnosis",
                                                config.referenceName, fmt::join(missing, ", ")));
         if (config.keepClassMap)
@@ -389,26 +390,26 @@ struct BandComparison::Impl {
     int nextRow = 0;
 
     /// The pair checked before anything is allocated for it.
-    static CompareResult checked(const ImageHeader& reference, const ImageHeader& test,
+    static CompareResult checked(const ImageInfo& reference, const ImageInfo& test,
                                  const CompareConfig& c) {
         CompareResult r;
         checkPair(reference, test, c, r);
         return r;
     }
 
-    Impl(const ImageHeader& reference, const ImageHeader& test, const CompareConfig& c)
+    Impl(const ImageInfo& reference, const ImageInfo& test, const CompareConfig& c)
         : config(c),
           result(checked(reference, test, c)),
           pass(metricsInput(reference, c, c.keepClassMap)) {
         const std::vector<std::string> missing = detail::missingDiagnosisAovs(reference.channels);
-        if (missing.size() < 5)
+        if (missing.size() < detail::kDiagnosisAovs.size())
             result.notes.push_back(
                 fmt::format("{} has {} of the AOVs: compared in bands, without the diagnosis",
                             c.referenceName, missing.empty() ? "all" : "only some"));
     }
 };
 
-BandComparison::BandComparison(const ImageHeader& reference, const ImageHeader& test,
+BandComparison::BandComparison(const ImageInfo& reference, const ImageInfo& test,
                                const CompareConfig& config)
     : m_impl(std::make_unique<Impl>(reference, test, config)) {}
 

@@ -13,12 +13,15 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/image.h"
 
 namespace stencilref::compare {
@@ -56,22 +59,43 @@ const char* className(ArtifactClass cls);
 /// The class's colour in the class map, sRGB 8-bit; None is black.
 std::array<std::uint8_t, 3> classColour(ArtifactClass cls);
 
+// The thresholds' documented defaults and ranges (docs/compare.md), named once: CompareConfig,
+// compare()'s checks, the CLI's flags and the scene files' `thresholds` all read these.
+/// CompareConfig::failThreshold's default (1/255 units; any non-negative number).
+inline constexpr double kDefaultFailThreshold = 3.0;
+/// CompareConfig::warnThreshold's default (1/255 units; any non-negative number).
+inline constexpr double kDefaultWarnThreshold = 1.0;
+/// The fail percentage without the diagnosis when none is given: any failing pixel fails.
+inline constexpr double kDefaultFailPercent = 0.0;
+/// The fail percentage with the diagnosis when none is given.
+inline constexpr double kDefaultDiagnosedFailPercent = 0.1;
+/// The largest percentage (fail percentage, edge budget): the whole image.
+inline constexpr double kMaxPercent = 100.0;
+/// CompareConfig::edgeRadius's default and largest value (pixels).
+inline constexpr int kDefaultEdgeRadius = 1;
+inline constexpr int kMaxEdgeRadius = 64;
+/// CompareConfig::edgeBudget's default (percent).
+inline constexpr double kDefaultEdgeBudget = 0.5;
+/// The diff map's gain (makeDiffMap's scale) where the user gives none.
+inline constexpr double kDefaultDiffScale = 10.0;
+
 /// How to compare. Defaults are the documented ones (docs/compare.md).
 struct CompareConfig {
     Space space = Space::Srgb;
     /// A pixel fails when a compared colour channel differs by more than this (1/255 units).
-    double failThreshold = 3.0;
+    double failThreshold = kDefaultFailThreshold;
     /// A pixel warns when a compared colour channel differs by more than this (1/255 units);
     /// decided on its own, whether or not anything fails.
-    double warnThreshold = 1.0;
-    /// Share of the image (percent) that may fail: without the diagnosis, all failing pixels
-    /// together (default 0: any failing pixel fails, as idiff); with it, the classes without a
-    /// budget of their own together (default 0.1).
+    double warnThreshold = kDefaultWarnThreshold;
+    /// Share of the image (percent, 0..kMaxPercent) that may fail: without the diagnosis, all
+    /// failing pixels together (default kDefaultFailPercent: any failing pixel fails, as idiff);
+    /// with it, the classes without a budget of their own together (default
+    /// kDefaultDiagnosedFailPercent). effectiveFailPercent gives the one that applies.
     std::optional<double> failPercent;
-    /// Radius of the edge tolerance in pixels (Chebyshev distance).
-    int edgeRadius = 1;
-    /// Share of the image (percent) that `edge` pixels may cover.
-    double edgeBudget = 0.5;
+    /// Radius of the edge tolerance in pixels (Chebyshev distance), 0..kMaxEdgeRadius.
+    int edgeRadius = kDefaultEdgeRadius;
+    /// Share of the image (percent, 0..kMaxPercent) that `edge` pixels may cover.
+    double edgeBudget = kDefaultEdgeBudget;
     /// Also compare A (raw, thresholds as for colour).
     bool compareAlpha = false;
     /// AOV channels compared raw; each must exist in both images.
@@ -90,6 +114,13 @@ struct CompareConfig {
     /// Worker threads; 0 = all cores. The result is the same whatever the count.
     int threads = 0;
 };
+
+/// The fail percentage that applies to a comparison with (`diagnosed`) or without the diagnosis:
+/// the config's, else the default of that kind.
+inline double effectiveFailPercent(const CompareConfig& config, bool diagnosed) {
+    return config.failPercent.value_or(diagnosed ? kDefaultDiagnosedFailPercent
+                                                 : kDefaultFailPercent);
+}
 
 /// An inclusive pixel rectangle, row 0 at the top.
 struct BoundingBox {
@@ -238,15 +269,23 @@ struct CompareResult {
     int exitCode() const { return status == Status::Fail ? 1 : 0; }
 };
 
+/// A pair refused for a difference that CompareConfig::force lets through (another scene,
+/// another shadow alpha): the message says what differs and that it is refused unless forced;
+/// the caller names its own way of forcing (the CLI its flag).
+class ForceableError : public Error {
+public:
+    using Error::Error;
+};
+
 /// What the comparison checks of an image before its pixels.
-struct ImageHeader {
+struct ImageInfo {
     int width = 0, height = 0;
     std::vector<std::string> channels;            ///< names, R, G, B, A first
     std::map<std::string, std::string> metadata;  ///< the `stencilref:` keys
 };
 
 /// The header of `image`.
-ImageHeader headerOf(const Image& image);
+ImageInfo headerOf(const Image& image);
 
 /// Whether a reference with these channels carries the AOVs the diagnosis needs.
 bool canDiagnose(const std::vector<std::string>& referenceChannels);
@@ -271,8 +310,7 @@ class BandComparison {
 public:
     /// Checks the pair as compare() does (size, asked channels, metadata). Throws
     /// stencilref::Error naming the image.
-    BandComparison(const ImageHeader& reference, const ImageHeader& test,
-                   const CompareConfig& config);
+    BandComparison(const ImageInfo& reference, const ImageInfo& test, const CompareConfig& config);
     ~BandComparison();
     BandComparison(const BandComparison&) = delete;
     BandComparison& operator=(const BandComparison&) = delete;
@@ -287,6 +325,38 @@ private:
     struct Impl;
     std::unique_ptr<Impl> m_impl;
 };
+
+/// How compareFiles reads a pair of image files.
+struct FileReadOptions {
+    /// The most pixels on a side of either image; a larger one is refused before it is read.
+    int maxSide = std::numeric_limits<int>::max();
+    /// Rows per band when the pair is compared as it is read (about 4 MB per RGBA band at 3840
+    /// wide). The result is the same whatever the height.
+    int bandRows = 64;
+    /// Read both images whole and keep them in the result, for the maps (makeDiffMap,
+    /// makeClassMap) the caller draws after the comparison.
+    bool keepImages = false;
+};
+
+/// The comparison of two image files and what was read of them.
+struct FileComparison {
+    CompareResult result;
+    ImageInfo reference, test;  ///< the files' headers
+    /// Whether the pair was compared in bands of rows as it was read (neither held whole).
+    bool inBands = false;
+    /// Both images, whole, when FileReadOptions::keepImages.
+    std::optional<Image> referenceImage, testImage;
+};
+
+/// Reads and compares two image files (EXR or PNG, as readImage reads them), the one way every
+/// caller compares files. Without the diagnosis (the reference lacks the AOVs), the perceptual
+/// metric or kept images, no pixel is needed twice: the pair is compared in bands as it is read
+/// (BandComparison), and read whole once more only for the hints when the test differs nearly
+/// everywhere; otherwise each is read whole, one after the other, and compared by compare().
+/// The result is the same either way. Throws stencilref::Error naming the file.
+FileComparison compareFiles(const std::filesystem::path& reference,
+                            const std::filesystem::path& test, const CompareConfig& config,
+                            const FileReadOptions& options = {});
 
 /// Whether so many pixels fail (over 10 %) that a set-up mistake is likely: compare() then adds
 /// the hints; a BandComparison's user may call findHints.

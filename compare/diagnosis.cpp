@@ -35,8 +35,6 @@ constexpr float kChromaTolerance = 0.1f;
 constexpr float kChromaSlack = 0.004f;
 /// Neighbouring depths that differ by more than this fraction are a discontinuity.
 constexpr double kDepthJump = 0.05;
-/// The stencil AOV's receiver-id bits (bits 3..6, the stencil table of docs/architecture.md).
-constexpr unsigned kStencilReceiverBits = 0x78;
 /// k above this is counted in the histogram's last bin.
 constexpr int kMaxLayers = 64;
 
@@ -318,7 +316,7 @@ private:
 
 std::vector<std::string> missingDiagnosisAovs(const std::vector<std::string>& channels) {
     std::vector<std::string> missing;
-    for (const char* name : {aov::kMirror, aov::kObjectId, aov::kReceiver, aov::kShadow, aov::kZ})
+    for (const char* name : kDiagnosisAovs)
         if (std::find(channels.begin(), channels.end(), name) == channels.end())
             missing.emplace_back(name);
     return missing;
@@ -339,7 +337,7 @@ Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMa
         row.histogram.assign(kMaxLayers + 1, 0);
         for (int x = 0; x < width; ++x) {
             const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
-            if (layerReport && (unsigned(test.stencil[i]) & kStencilReceiverBits) != 0) {
+            if (layerReport && (unsigned(test.stencil[i]) & aov::kStencilReceiverMask) != 0) {
                 LayerReport& l = row.layers;
                 ++l.receiverPixels;
                 const bool refMany = ref.shadowLayers[i] >= 2.0f;

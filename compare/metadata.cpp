@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -23,17 +24,17 @@ namespace stencilref::compare::detail {
 namespace {
 
 /// One image's metadata, parsed.
-struct Provenance {
+struct ImageMetadata {
     bool known = false;  ///< it has at least one stencilref key
     std::optional<int> spp;
-    std::vector<std::pair<float, float>> offsets;
+    std::vector<glm::vec2> offsets;
     std::optional<int> maxDepth;
     std::optional<std::string> sceneHash;
     bool alphaGiven = false;     ///< shadowAlpha is present
     std::optional<float> alpha;  ///< its value; nullopt with alphaGiven for "none"
 };
 
-bool hasChannel(const ImageHeader& image, const std::string& name) {
+bool hasChannel(const ImageInfo& image, const std::string& name) {
     return std::find(image.channels.begin(), image.channels.end(), name) != image.channels.end();
 }
 
@@ -45,27 +46,16 @@ std::optional<long> parseInteger(const std::string& text) {
     return value;
 }
 
-std::optional<float> parseFloat(const std::string& text) {
-    if (text.empty()) return std::nullopt;
-    char* end = nullptr;
-    const float value = std::strtof(text.c_str(), &end);
-    if (end != text.c_str() + text.size() || !std::isfinite(value)) return std::nullopt;
-    return value;
+/// A count of the metadata (spp, maxDepth) within `lo`..int's range: what a renderer may write
+/// is the renderer's limit to check (scenes/limits.h); an image only has to be self-consistent.
+std::optional<int> parseCount(const std::string& text, long lo) {
+    const auto n = parseInteger(text);
+    if (!n || *n < lo || *n > std::numeric_limits<int>::max()) return std::nullopt;
+    return int(*n);
 }
 
-std::vector<std::string> split(const std::string& text, char separator) {
-    std::vector<std::string> parts;
-    std::size_t start = 0;
-    for (;;) {
-        const std::size_t end = text.find(separator, start);
-        parts.push_back(text.substr(start, end - start));
-        if (end == std::string::npos) return parts;
-        start = end + 1;
-    }
-}
-
-Provenance readProvenance(const ImageHeader& image, const std::string& name) {
-    Provenance p;
+ImageMetadata readProvenance(const ImageInfo& image, const std::string& name) {
+    ImageMetadata p;
     const auto& m = image.metadata;
     for (const char* key : aov::kMetadataKeys)
         if (m.contains(key)) p.known = true;
@@ -86,36 +76,31 @@ Provenance readProvenance(const ImageHeader& image, const std::string& name) {
                                         spp ? aov::kMetaSpp : aov::kMetaOffsets,
                                         spp ? aov::kMetaOffsets : aov::kMetaSpp));
     if (spp) {
-        const auto n = parseInteger(*spp);
-        if (!n || *n < 1 || *n > 1 << 20)
+        p.spp = parseCount(*spp, 1);
+        if (!p.spp)
             throw contradiction(
                 fmt::format("{} is '{}', not a positive integer", aov::kMetaSpp, *spp));
-        p.spp = int(*n);
-        for (const std::string& pair : split(*offsets, ';')) {
-            const std::vector<std::string> xy = split(pair, ',');
-            const auto x = xy.size() == 2 ? parseFloat(xy[0]) : std::nullopt;
-            const auto y = xy.size() == 2 ? parseFloat(xy[1]) : std::nullopt;
-            if (!x || !y || *x < 0.0f || *x >= 1.0f || *y < 0.0f || *y >= 1.0f)
-                throw contradiction(fmt::format("{} holds '{}', not an offset x,y in [0,1)²",
-                                                aov::kMetaOffsets, pair));
-            p.offsets.emplace_back(*x, *y);
-        }
+        std::string bad;
+        auto parsed = aov::parseOffsets(*offsets, &bad);
+        if (!parsed)
+            throw contradiction(
+                fmt::format("{} holds '{}', not an offset x,y in [0,1)²", aov::kMetaOffsets, bad));
+        p.offsets = std::move(*parsed);
         if (p.offsets.size() != std::size_t(*p.spp))
             throw contradiction(fmt::format("{} is {} but {} lists {} offsets", aov::kMetaSpp,
                                             *p.spp, aov::kMetaOffsets, p.offsets.size()));
     }
     if (const auto depth = value(aov::kMetaMaxDepth)) {
-        const auto n = parseInteger(*depth);
-        if (!n || *n < 0 || *n > 1 << 20)
+        p.maxDepth = parseCount(*depth, 0);
+        if (!p.maxDepth)
             throw contradiction(
                 fmt::format("{} is '{}', not a non-negative integer", aov::kMetaMaxDepth, *depth));
-        p.maxDepth = int(*n);
     }
     if (const auto hash = value(aov::kMetaSceneHash)) p.sceneHash = *hash;
     if (const auto alpha = value(aov::kMetaShadowAlpha)) {
         p.alphaGiven = true;
         if (*alpha != aov::kNoShadow) {
-            p.alpha = parseFloat(*alpha);
+            p.alpha = aov::parseFloat(*alpha);
             if (!p.alpha)
                 throw contradiction(fmt::format("{} is '{}', neither a number nor '{}'",
                                                 aov::kMetaShadowAlpha, *alpha, aov::kNoShadow));
@@ -135,44 +120,35 @@ Provenance readProvenance(const ImageHeader& image, const std::string& name) {
 }
 
 /// Every `virtual<id>.<c>` channel must come as R, G and B with a positive id.
-void checkVirtualChannels(const ImageHeader& image, const std::string& name) {
+void checkVirtualChannels(const ImageInfo& image, const std::string& name) {
     for (const std::string& channel : image.channels) {
-        if (!channel.starts_with("virtual")) continue;
-        const std::size_t dot = channel.find('.');
-        const auto id =
-            dot == std::string::npos ? std::nullopt : parseInteger(channel.substr(7, dot - 7));
-        const std::string component = dot == std::string::npos ? "" : channel.substr(dot + 1);
-        if (!id || *id < 1 || (component != "R" && component != "G" && component != "B"))
+        if (!aov::looksLikeVirtualChannel(channel)) continue;
+        const auto parsed = aov::parseVirtualChannel(channel);
+        if (!parsed)
             throw Error(name, fmt::format("channel '{}' is not a virtual image's channel "
                                           "(virtual<id>.R/G/B with a positive mirror id)",
                                           channel));
         for (const char c : {'R', 'G', 'B'})
-            if (!hasChannel(image, aov::virtualChannel(int(*id), c)))
-                throw Error(name, fmt::format("channel '{}' is there but '{}' is not: a virtual "
-                                              "image has R, G and B",
-                                              channel, aov::virtualChannel(int(*id), c)));
+            if (!hasChannel(image, aov::virtualChannel(parsed->mirrorObjectId, c)))
+                throw Error(name,
+                            fmt::format("channel '{}' is there but '{}' is not: a virtual "
+                                        "image has R, G and B",
+                                        channel, aov::virtualChannel(parsed->mirrorObjectId, c)));
     }
 }
 
-std::string formatOffsets(const std::vector<std::pair<float, float>>& offsets) {
-    std::string text;
-    for (const auto& [x, y] : offsets)
-        text += (text.empty() ? "" : ";") + aov::formatFloat(x) + "," + aov::formatFloat(y);
-    return text;
-}
-
-std::string alphaText(const Provenance& p) {
+std::string alphaText(const ImageMetadata& p) {
     return p.alpha ? aov::formatFloat(*p.alpha) : std::string(aov::kNoShadow);
 }
 
 }  // namespace
 
-ProvenanceReport checkProvenance(const ImageHeader& reference, const ImageHeader& test,
+ProvenanceReport checkProvenance(const ImageInfo& reference, const ImageInfo& test,
                                  const CompareConfig& config, std::vector<std::string>& notes) {
     const std::string& refName = config.referenceName;
     const std::string& testName = config.testName;
-    const Provenance ref = readProvenance(reference, refName);
-    const Provenance tst = readProvenance(test, testName);
+    const ImageMetadata ref = readProvenance(reference, refName);
+    const ImageMetadata tst = readProvenance(test, testName);
     checkVirtualChannels(reference, refName);
     checkVirtualChannels(test, testName);
 
@@ -198,13 +174,14 @@ ProvenanceReport checkProvenance(const ImageHeader& reference, const ImageHeader
         throw Error(testName,
                     fmt::format("sampling differs: spp {} (offsets {}) here, spp {} (offsets {}) "
                                 "in {}; pixels sampled differently cannot be compared",
-                                *tst.spp, formatOffsets(tst.offsets), *ref.spp,
-                                formatOffsets(ref.offsets), refName));
+                                *tst.spp, aov::formatOffsets(tst.offsets), *ref.spp,
+                                aov::formatOffsets(ref.offsets), refName));
     if (ref.sceneHash && tst.sceneHash && *ref.sceneHash != *tst.sceneHash) {
         if (!config.force)
-            throw Error(testName, fmt::format("made from a different scene (sceneHash {}, {} has "
-                                              "{}); refused unless forced (--force)",
-                                              *tst.sceneHash, refName, *ref.sceneHash));
+            throw ForceableError(testName,
+                                 fmt::format("made from a different scene (sceneHash {}, {} has "
+                                             "{}); refused unless forced",
+                                             *tst.sceneHash, refName, *ref.sceneHash));
         notes.push_back(
             fmt::format("forced: the images come from different scenes (sceneHash "
                         "{} and {})",
@@ -212,10 +189,10 @@ ProvenanceReport checkProvenance(const ImageHeader& reference, const ImageHeader
     }
     if (ref.alphaGiven && tst.alphaGiven && ref.alpha != tst.alpha) {
         if (!config.force)
-            throw Error(testName,
-                        fmt::format("shadow alpha differs ({} here, {} in {}); refused unless "
-                                    "forced (--force)",
-                                    alphaText(tst), alphaText(ref), refName));
+            throw ForceableError(testName,
+                                 fmt::format("shadow alpha differs ({} here, {} in {}); refused "
+                                             "unless forced",
+                                             alphaText(tst), alphaText(ref), refName));
         notes.push_back(
             fmt::format("forced: the shadow alpha differs ({} in the reference, {} "
                         "in the test); the reference's is used",

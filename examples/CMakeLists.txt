@@ -1,4 +1,4 @@
 # One short commented program that uses the C++ API the way the CLI does.
 add_executable(render_both render_both.cpp)
 target_link_libraries(render_both PRIVATE
-    stencilref::raster stencilref::raytrace stencilref::scenes stencilref::core stencilref::warnings)
+    stencilref::compare stencilref::raster stencilref::raytrace stencilref::scenes stencilref::core stencilref::warnings)

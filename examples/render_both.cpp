@@ -1,14 +1,13 @@
 // The C++ API in one page: render a scene with the stencil rasterizer and the ray-traced ground
-// truth, then count the pixels where they differ. (The compare/ module, when it lands, replaces
-// the hand-written loop at the end with compare() and its diagnosis.)
+// truth, then compare them: the pixels that differ, the artifact class of each, and the verdict.
+// The exit code is the verdict's, as `stencilref compare` gives it.
 //
 //   render_both SCENE.json [OUT_PREFIX]     e.g. render_both scenes/demo.json out/demo
 
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <string>
 
+#include "compare/compare.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "raster/raster.h"
@@ -22,15 +21,19 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "usage: render_both SCENE.json [OUT_PREFIX]\n");
         return 2;
     }
+    int exitCode = 0;
     try {
         // 1. Parse and validate. A Scene is world-space triangles plus camera, lights and
         //    materials; both renderers read only this.
         const scenes::Scene scene = scenes::loadScene(argv[1]);
 
         // 2. The ground truth. One mirror level, because a stencil rasterizer draws one: this
-        //    is exactly what a correct rasterizer should produce.
+        //    is exactly what a correct rasterizer should produce. The shadow layers and the
+        //    mirrors' virtual images are the AOVs that let compare name each artifact.
         raytrace::TraceConfig traceConfig;
         traceConfig.maxDepth = 1;
+        traceConfig.layers = true;
+        traceConfig.virtualImages = true;
         const Image reference = raytrace::trace(scene, traceConfig);
 
         // 3. The technique under test, every protection on; Protections::naive() would show
@@ -39,19 +42,18 @@ int main(int argc, char** argv) {
         rasterConfig.protections = raster::Protections{};
         const Image test = raster::rasterize(scene, rasterConfig);
 
-        // 4. Compare the colour in sRGB, as a viewer would see it: a pixel differs when any
-        //    channel is off by more than 3/255.
-        std::size_t differing = 0;
-        for (int y = 0; y < test.height(); ++y)
-            for (int x = 0; x < test.width(); ++x) {
-                float worst = 0.0f;
-                for (std::size_t c = 0; c < 3; ++c)
-                    worst = std::max(worst, std::abs(linearToSrgb(reference.at(c, x, y)) -
-                                                     linearToSrgb(test.at(c, x, y))));
-                differing += worst > 3.0f / 255.0f;
-            }
-        std::printf("%s: %zu of %zu pixels differ by more than 3/255\n", argv[1], differing,
-                    test.pixelCount());
+        // 4. Compare with the documented defaults: the colour in sRGB, as a viewer would see
+        //    it, a pixel failing when a channel is off by more than 3/255; the reference's AOVs
+        //    give each failing pixel its artifact class, and the classes decide the verdict.
+        const compare::CompareConfig compareConfig;
+        const compare::CompareResult result = compare::compare(reference, test, compareConfig);
+        std::printf("%s: %zu of %zu pixels differ by more than %g/255\n", argv[1],
+                    result.metrics.pixelsOverFail, result.metrics.pixels,
+                    compareConfig.failThreshold);
+        for (const compare::ClassResult& c : result.diagnosis.classes)
+            if (c.pixels) std::printf("  %s: %zu pixels\n", compare::className(c.cls), c.pixels);
+        std::printf("%s: %s\n", compare::statusName(result.status), result.reason.c_str());
+        exitCode = result.exitCode();
 
         // 5. EXR keeps every AOV channel and the metadata; PNG is the sRGB colour.
         if (argc == 3) {
@@ -64,5 +66,5 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "render_both: error: %s\n", e.what());
         return 2;
     }
-    return 0;
+    return exitCode;
 }

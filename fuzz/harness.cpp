@@ -2,13 +2,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <string>
 #include <string_view>
 
@@ -55,8 +54,8 @@ std::filesystem::path writeScratch(const std::string& name, Input bytes) {
 /// else to <stem>.png (OpenImageIO tries its other readers on a file its PNG reader refuses, as
 /// it does for a texture of the wrong extension).
 std::filesystem::path writeImageScratch(const std::string& stem, Input bytes) {
-    constexpr std::uint8_t kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
-    const bool exr = bytes.size() >= 4 && std::memcmp(bytes.data(), kExrMagic, 4) == 0;
+    const bool exr = bytes.size() >= kExrMagic.size() &&
+                     std::equal(kExrMagic.begin(), kExrMagic.end(), bytes.begin());
     return writeScratch(stem + (exr ? ".exr" : ".png"), bytes);
 }
 
@@ -144,35 +143,25 @@ void runCompare(Input input) {
     config.referenceName = refPath.string();
     config.testName = testPath.string();
     try {
-        std::optional<compare::CompareResult> bands;
-        {
-            ImageReader refReader(refPath, kMaxSide, "image");
-            ImageReader testReader(testPath, kMaxSide, "image");
-            const auto header = [](const ImageReader& r) {
-                return compare::ImageHeader{r.width(), r.height(), r.channelNames(), r.metadata()};
-            };
-            const compare::ImageHeader refHeader = header(refReader);
-            const compare::ImageHeader testHeader = header(testReader);
-            if (!compare::canDiagnose(refHeader.channels)) {
-                compare::BandComparison comparison(refHeader, testHeader, config);
-                Image refBand = refReader.makeBand(kBandRows);
-                Image testBand = testReader.makeBand(kBandRows);
-                for (int y = 0; y < refHeader.height;) {
-                    const int rows = refReader.readRows(y, refBand);
-                    if (testReader.readRows(y, testBand) != rows)
-                        fail("the two readers gave different row counts");
-                    comparison.addRows(refBand, testBand, y, rows);
-                    y += rows;
-                }
-                bands = comparison.finish();
-            }
+        // As the CLI with maps: whole, every pair.
+        compare::FileReadOptions read;
+        read.maxSide = kMaxSide;
+        read.bandRows = kBandRows;
+        read.keepImages = true;
+        const compare::FileComparison whole =
+            compare::compareFiles(refPath, testPath, config, read);
+        if (whole.inBands) fail("images kept for the maps, yet compared in bands");
+        // As the CLI without maps: in bands when the reference cannot be diagnosed, which must
+        // agree with the whole comparison.
+        if (!compare::canDiagnose(whole.reference.channels)) {
+            read.keepImages = false;
+            const compare::FileComparison bands =
+                compare::compareFiles(refPath, testPath, config, read);
+            if (!bands.inBands) fail("a pair without the AOVs was not compared in bands");
+            checkBandsAgree(bands.result, whole.result);
         }
-        const Image reference = readImage(refPath, kMaxSide, "image");
-        const Image test = readImage(testPath, kMaxSide, "image");
-        const compare::CompareResult whole = compare::compare(reference, test, config);
-        if (bands) checkBandsAgree(*bands, whole);
-        (void)compare::makeDiffMap(reference, test, config, 1.0);
-        (void)compare::makeClassMap(reference, whole);
+        (void)compare::makeDiffMap(*whole.referenceImage, *whole.testImage, config, 1.0);
+        (void)compare::makeClassMap(*whole.referenceImage, whole.result);
     } catch (const Error&) {
     }
 }

@@ -26,10 +26,10 @@ void runReport(Input input);
 /// An image pair read and compared as `stencilref compare REF TEST` does. The bytes are a 4-byte
 /// little-endian length N, then the reference, then the test: the reference is the first
 /// N mod (size − 4 + 1) bytes after the length, the test the rest. Each image is an .exr file when
-/// it starts with OpenEXR's magic number, else a .png file; at most 64 pixels a side. Both are
-/// opened as ImageReaders; a pair whose reference cannot be diagnosed is compared in bands as
-/// the CLI does, and then, like every pair, read whole and compared with compare::compare
-/// (which must agree with the bands), and drawn as the diff and class maps.
+/// it starts with OpenEXR's magic number, else a .png file; at most 64 pixels a side. The pair
+/// goes through compare::compareFiles as the CLI's does: read whole, compared and drawn as the
+/// diff and class maps; and, when the reference cannot be diagnosed, compared again in bands,
+/// which must agree.
 void runCompare(Input input);
 
 /// One harness and its target name in scripts/fuzz.sh and fuzz/corpus/, fuzz/regressions/.

@@ -39,12 +39,14 @@ add_subdirectory(validate)
 add_subdirectory(fuzz)
 
 # End to end, through the example program: on the lecture's demo the stencil rasterizer and the
-# one-level ray-traced reference agree on every pixel within 3/255 (sRGB).
+# one-level ray-traced reference agree on every pixel within 3/255 (sRGB), and compare passes
+# them (exit 0).
 add_test(NAME Example.StencilRasterMatchesRayTracedDemo
-         COMMAND render_both "${PROJECT_SOURCE_DIR}/scenes/demo.json")
-set_tests_properties(Example.StencilRasterMatchesRayTracedDemo PROPERTIES
-    LABELS examples
-    PASS_REGULAR_EXPRESSION ": 0 of 307200 pixels differ by more than 3/255")
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:render_both>
+                 "-DARGUMENT=${PROJECT_SOURCE_DIR}/scenes/demo.json"
+                 "-DREGEX=: 0 of 307200 pixels differ by more than 3/255"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/support/expect_output.cmake")
+set_tests_properties(Example.StencilRasterMatchesRayTracedDemo PROPERTIES LABELS examples)
 
 # The main job's suite: every bundled scene as its expect block says, and every fresh reference
 # equal to its golden (exactly on the goldens' CPU ISA and Embree version, else within the

@@ -25,6 +25,7 @@
 #include "core/aov.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/tool.h"
 #include "raster/raster.h"
 #include "raytrace/raytrace.h"
 #include "scenes/limits.h"
@@ -530,7 +531,10 @@ void SceneJob::checkGolden(int s, const Image& reference) {
             config.keepClassMap = false;
             config.referenceName = path.string();
             config.testName = refName(s);
-            const compare::CompareResult result = compare::compare(golden, reference, config);
+            compare::FileReadOptions read;
+            read.maxSide = scenes::kMaxImageSide;
+            const compare::CompareResult result =
+                compare::compareFiles(path, m_ctx.options.outDir / refName(s), config, read).result;
             if (result.status == compare::Status::Fail) {
                 check.status = RowStatus::Fail;
                 check.message = result.reason;

@@ -4,6 +4,7 @@
 // so that a pixel's error is computed one way only.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -16,6 +17,7 @@
 #include <OpenImageIO/simd.h>
 
 #include "compare/compare.h"
+#include "core/aov.h"
 #include "core/image.h"
 
 namespace stencilref::compare::detail {
@@ -151,7 +153,7 @@ std::vector<VirtualImage> virtualImages(const Image& image);
 
 /// What the metadata of the pair said (compare/metadata.cpp). Throws stencilref::Error when one
 /// image's metadata contradicts itself, or the pair must be refused.
-ProvenanceReport checkProvenance(const ImageHeader& reference, const ImageHeader& test,
+ProvenanceReport checkProvenance(const ImageInfo& reference, const ImageInfo& test,
                                  const CompareConfig& config, std::vector<std::string>& notes);
 
 /// Inputs of the diagnosis pass (compare/diagnosis.cpp).
@@ -168,7 +170,11 @@ struct DiagnosisInput {
 /// Classifies every failing pixel. `classMap` receives the class of every pixel.
 Diagnosis diagnose(const DiagnosisInput& input, std::vector<ArtifactClass>& classMap);
 
-/// The names of the AOVs a reference needs for the diagnosis that `channels` lacks.
+/// The AOVs a reference needs for the diagnosis.
+inline constexpr std::array<const char*, 5> kDiagnosisAovs = {
+    aov::kMirror, aov::kObjectId, aov::kReceiver, aov::kShadow, aov::kZ};
+
+/// The names of the kDiagnosisAovs that `channels` lacks.
 std::vector<std::string> missingDiagnosisAovs(const std::vector<std::string>& channels);
 
 /// Yee's metric through OpenImageIO (compare/perceptual.cpp).
