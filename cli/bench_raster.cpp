@@ -43,8 +43,8 @@ std::vector<Series> makeSeries() {
     std::vector<Series> series(3);
     series[0].name = "plain";
     series[0].options.scenePassOnly = true;
-    series[1].name = "stencil";
-    series[2].name = "naive";
+    series[1].name = raster::kStencilVariant;
+    series[2].name = raster::kNaiveVariant;
     series[2].config.protections = raster::Protections::naive();
     return series;
 }

@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "core/aov.h"
 #include "core/error.h"
+#include "core/tool.h"
 
 namespace {
 

@@ -62,7 +62,7 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
     sub->add_option("--variant", options.variant,
                     "stencil: the technique complete; naive: the three stencil protections off\n"
                     "(mirror mask, accept-once shadow, receiver confinement), the rest kept")
-        ->check(CLI::IsMember({"stencil", "naive"}))
+        ->check(CLI::IsMember({raster::kStencilVariant, raster::kNaiveVariant}))
         ->capture_default_str();
     const auto protections = raster::protectionTable();
     STENCILREF_CHECK_EQ(protections.size(), options.off.size());
@@ -91,8 +91,8 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
 int runRaster(const RasterOptions& options) {
     const auto protections = raster::protectionTable();
     raster::RasterConfig config;
-    config.protections =
-        options.variant == "naive" ? raster::Protections::naive() : raster::Protections{};
+    config.protections = options.variant == raster::kNaiveVariant ? raster::Protections::naive()
+                                                                  : raster::Protections{};
     for (std::size_t k = 0; k < options.off.size(); ++k)
         if (options.off[k]) config.protections.*(protections[k].flag) = false;
     config.spp = options.spp;

@@ -1,6 +1,14 @@
 #include "core/aov.h"
 
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <system_error>
+
 #include <fmt/format.h>
+
+#include "core/tool.h"
 
 namespace stencilref {
 
@@ -14,8 +22,41 @@ static_assert([] {
 }());
 static_assert(kSharedAovCount == int(Aov::Stencil));
 
+namespace {
+
+/// What every virtual image's channel name starts with.
+constexpr const char* kVirtualPrefix = "virtual";
+
+}  // namespace
+
+std::optional<float> parseFloat(std::string_view text) {
+    if (text.empty()) return std::nullopt;
+    const std::string s(text);
+    char* end = nullptr;
+    const float value = std::strtof(s.c_str(), &end);
+    if (end != s.c_str() + s.size() || !std::isfinite(value)) return std::nullopt;
+    return value;
+}
+
 std::string virtualChannel(int mirrorObjectId, char component) {
-    return fmt::format("virtual{}.{}", mirrorObjectId, component);
+    return fmt::format("{}{}.{}", kVirtualPrefix, mirrorObjectId, component);
+}
+
+bool looksLikeVirtualChannel(std::string_view name) { return name.starts_with(kVirtualPrefix); }
+
+std::optional<VirtualChannel> parseVirtualChannel(std::string_view name) {
+    if (!looksLikeVirtualChannel(name)) return std::nullopt;
+    const std::string_view rest = name.substr(std::string_view(kVirtualPrefix).size());
+    const std::size_t dot = rest.find('.');
+    if (dot == std::string_view::npos || dot + 2 != rest.size()) return std::nullopt;
+    VirtualChannel v;
+    v.component = rest[dot + 1];
+    const char* end = rest.data() + dot;
+    const auto [ptr, ec] = std::from_chars(rest.data(), end, v.mirrorObjectId);
+    if (dot == 0 || ec != std::errc() || ptr != end || v.mirrorObjectId < 1 ||
+        (v.component != 'R' && v.component != 'G' && v.component != 'B'))
+        return std::nullopt;
+    return v;
 }
 
 std::string formatFloat(float value) {
@@ -30,6 +71,26 @@ std::string formatOffsets(std::span<const glm::vec2> offsets) {
         text += formatFloat(offset.x) + ',' + formatFloat(offset.y);
     }
     return text;
+}
+
+std::optional<std::vector<glm::vec2>> parseOffsets(std::string_view text, std::string* bad) {
+    std::vector<glm::vec2> offsets;
+    for (std::size_t start = 0;;) {
+        const std::size_t end = std::min(text.find(';', start), text.size());
+        const std::string_view pair = text.substr(start, end - start);
+        const std::size_t comma = pair.find(',');
+        const auto x = comma == std::string_view::npos || pair.find(',', comma + 1) != pair.npos
+                           ? std::nullopt
+                           : parseFloat(pair.substr(0, comma));
+        const auto y = x ? parseFloat(pair.substr(comma + 1)) : std::nullopt;
+        if (!x || !y || *x < 0.0f || *x >= 1.0f || *y < 0.0f || *y >= 1.0f) {
+            if (bad) *bad = std::string(pair);
+            return std::nullopt;
+        }
+        offsets.emplace_back(*x, *y);
+        if (end == text.size()) return offsets;
+        start = end + 1;
+    }
 }
 
 void writeCommonMetadata(std::map<std::string, std::string>& metadata,
@@ -48,22 +109,5 @@ void writeCommonMetadata(std::map<std::string, std::string>& metadata,
 }
 
 }  // namespace aov
-
-const char* toolVersion() { return STENCILREF_VERSION; }
-
-std::string cpuIsa() {
-#if defined(__x86_64__) || defined(__i386__)
-    // __builtin_cpu_supports reads data that __builtin_cpu_init fills; calling it here keeps
-    // the answer right even if this runs before the runtime's own initialisation.
-    __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx512f")) return "avx512";
-    if (__builtin_cpu_supports("avx2")) return "avx2";
-    if (__builtin_cpu_supports("avx")) return "avx";
-    if (__builtin_cpu_supports("sse4.2")) return "sse4.2";
-    return "sse2";  // the x86-64 baseline
-#else
-    return "generic";
-#endif
-}
 
 }  // namespace stencilref

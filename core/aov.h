@@ -4,11 +4,14 @@
 /// here, so that no renderer can write its own version of it.
 
 #include <array>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -67,8 +70,36 @@ inline constexpr const char* kShadowLayers = channelName(Aov::ShadowLayers);
 inline constexpr const char* kZ = channelName(Aov::Z);
 inline constexpr const char* kStencil = channelName(Aov::Stencil);
 
+// The bits of the `stencil` channel, the rasterizer's 8-bit stencil value (docs/architecture.md,
+// "The 8 stencil bits"): the rasterizer draws with them, the comparison reads them.
+/// Mask of the mirror-id bits (ids 1..kStencilMaxMirrors).
+inline constexpr std::uint8_t kStencilMirrorMask = 0x07;
+/// Mask of the receiver-id bits (the id is shifted left by kStencilReceiverShift).
+inline constexpr std::uint8_t kStencilReceiverMask = 0x78;
+/// Where the receiver id starts in the stencil value.
+inline constexpr int kStencilReceiverShift = 3;
+/// The accept-once bit of the shadow passes.
+inline constexpr std::uint8_t kStencilAcceptOnceBit = 0x80;
+/// The most mirror ids the mirror bits hold (3 bits).
+inline constexpr int kStencilMaxMirrors = kStencilMirrorMask;
+/// The most receiver ids the receiver bits hold (4 bits).
+inline constexpr int kStencilMaxReceivers = kStencilReceiverMask >> kStencilReceiverShift;
+static_assert((kStencilMirrorMask & kStencilReceiverMask) == 0 &&
+              ((kStencilMirrorMask | kStencilReceiverMask) & kStencilAcceptOnceBit) == 0 &&
+              (kStencilMirrorMask | kStencilReceiverMask | kStencilAcceptOnceBit) == 0xff);
+
 /// `virtual<id>.R` etc.: the ray tracer's unmasked reflection of the mirror with objectId `id`.
 std::string virtualChannel(int mirrorObjectId, char component);
+/// Whether `name` claims to be a virtual image's channel (it starts with `virtual`).
+bool looksLikeVirtualChannel(std::string_view name);
+/// A virtual image's channel, parsed.
+struct VirtualChannel {
+    int mirrorObjectId = 0;  ///< positive
+    char component = 'R';    ///< 'R', 'G' or 'B'
+};
+/// The mirror id and component of `name` when it is `virtual<id>.<R|G|B>` with a positive id
+/// (exactly as virtualChannel writes it); nullopt otherwise.
+std::optional<VirtualChannel> parseVirtualChannel(std::string_view name);
 
 // Metadata keys (EXR header attributes `stencilref:<key>`).
 inline constexpr const char* kMetaRenderer = "renderer";      ///< "raytrace" or "raster"
@@ -119,14 +150,14 @@ void writeCommonMetadata(std::map<std::string, std::string>& metadata,
 /// A float in the metadata's one spelling: the shortest decimal that reads back to the same
 /// float ("0.3" for 0.3f), as strtof reads it.
 std::string formatFloat(float value);
+/// The float of formatFloat's text (as strtof reads it); nullopt unless the whole text is one
+/// finite number.
+std::optional<float> parseFloat(std::string_view text);
 /// "x,y;x,y;..." with formatFloat: the metadata form of sample offsets.
 std::string formatOffsets(std::span<const glm::vec2> offsets);
+/// The offsets of formatOffsets' text, each in [0,1)²; nullopt (and the first item that is not
+/// an offset x,y in `bad`) when the text is not such a list.
+std::optional<std::vector<glm::vec2>> parseOffsets(std::string_view text,
+                                                   std::string* bad = nullptr);
 
 }  // namespace stencilref::aov
-
-namespace stencilref {
-/// The tool's version, e.g. "0.1.0".
-const char* toolVersion();
-/// The widest x86 vector ISA this CPU supports ("avx512", "avx2", "sse4.2", ...).
-std::string cpuIsa();
-}  // namespace stencilref

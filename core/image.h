@@ -143,6 +143,9 @@ void writeImage(const DisplayImage& image, const std::filesystem::path& path);
 /// Stages a DisplayImage's PNG in `outputs`, as stageImage does for an Image.
 void stageImage(OutputSet& outputs, const DisplayImage& image, const std::filesystem::path& path);
 
+/// The first four bytes of every OpenEXR file (the OpenEXR file-format document).
+inline constexpr std::array<unsigned char, 4> kExrMagic = {0x76, 0x2f, 0x31, 0x01};
+
 /// The size of an image file, read from its header without decoding its pixels.
 struct ImageHeader {
     int width = 0;

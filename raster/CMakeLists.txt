@@ -19,12 +19,12 @@ add_custom_command(
 add_library(stencilref_raster
     bench.cpp
     depth_stencil.cpp
-    gl_context.cpp
+    gl.cpp
     gpu_scene.cpp
     pass_dump.cpp
     passes.cpp
     protections.cpp
-    rasterizer.cpp
+    raster.cpp
     render_state.cpp
     shaders.cpp
     ${STENCILREF_RASTER_GENERATED}/raster/generated/shaders.h

@@ -168,7 +168,8 @@ void GpuScene::draw(std::size_t object, const DrawParams& d) const {
     glUniform1i(m_uniforms.constantColor, d.constantColour ? 1 : 0);
     glUniform4fv(m_uniforms.color, 1, glm::value_ptr(d.colour));
     glUniform1f(m_uniforms.z, d.z);
-    glUniform1fv(m_uniforms.aov, GLsizei(d.aov.size()), d.aov.data());
+    const std::array<float, kDrawAovCount> aovs = d.aov.values();
+    glUniform1fv(m_uniforms.aov, GLsizei(aovs.size()), aovs.data());
     // validateScene guarantees the index; the check states it where it is relied on.
     const std::size_t material = std::size_t(m_scene.objects[object].material);
     STENCILREF_CHECK_LT(material, m_scene.materials.size());

@@ -107,7 +107,9 @@ void StencilPasses::drawScene() {
         const scenes::Object& o = m_scene.objects[i];
         state.depthStencil.ReferenceStencil = receiverBits(m_ids.receiver[i]);
         applyDepthStencilState(state.depthStencil);
-        d.aov = {o.mirror ? 1.0f : 0.0f, 0.0f, float(i + 1), o.receiver ? 1.0f : 0.0f, 0.0f, 0.0f};
+        d.aov = {.mirror = o.mirror ? 1.0f : 0.0f,
+                 .objectId = float(i + 1),
+                 .receiver = o.receiver ? 1.0f : 0.0f};
         m_gpu.draw(i, d);
     }
     endPass("scene");
@@ -157,7 +159,7 @@ void StencilPasses::drawShadows(const glm::mat4& reflect, int mirrorId,
         layers.depthStencil.StencilMask = kStencilReceiverMask | kStencilMirrorMask;
         layers.depthStencil.StencilWriteMask = 0;
         applyRenderState(layers);
-        d.aov = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f};
+        d.aov = {.shadowLayers = 1.0f};
         drawCasters(r, d);
 
         // b. Darken: black at alpha, each pixel once (the accept-once bit), only on this
@@ -175,7 +177,7 @@ void StencilPasses::drawShadows(const glm::mat4& reflect, int mirrorId,
         dark.depthStencil.StencilPass = StencilOperation::Invert;  // accept bit 0 -> 1
         applyRenderState(dark);
         d.colour = {0.0f, 0.0f, 0.0f, alpha};
-        d.aov = {0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f};
+        d.aov = {.shadow = 1.0f};
         drawCasters(r, d);
     }
     endPass(name);
@@ -253,7 +255,7 @@ void StencilPasses::resetDepthInMirror(std::size_t m, int id, const std::string&
     d.constantColour = true;
     d.colour = glm::vec4(m_scene.background, 1.0f);
     d.z = kInfinity;
-    d.aov = {1.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    d.aov = {.mirror = 1.0f, .bounces = 1.0f};
     m_gpu.draw(m, d);
     endPass(name);
 }
@@ -286,7 +288,7 @@ void StencilPasses::drawReflection(std::size_t m, int id, const glm::mat4& refle
         // Replace writes the reference's receiver bits (write mask) and tests its mirror bits.
         mirrored.depthStencil.ReferenceStencil = receiverBits(m_ids.receiver[i]) | id;
         applyDepthStencilState(mirrored.depthStencil);
-        d.aov = {0.0f, 1.0f, float(i + 1), o.receiver ? 1.0f : 0.0f, 0.0f, 0.0f};
+        d.aov = {.bounces = 1.0f, .objectId = float(i + 1), .receiver = o.receiver ? 1.0f : 0.0f};
         m_gpu.draw(i, d);
     }
     endPass(name);
@@ -305,7 +307,7 @@ void StencilPasses::blendMirrorSurface(std::size_t m, int id, const std::string&
     DrawParams direct;
     direct.clipFromWorld = m_projection * m_view;
     direct.eyeFromWorld = m_view;
-    direct.aov = {1.0f, 0.0f, float(m + 1), 0.0f, 0.0f, 0.0f};
+    direct.aov = {.mirror = 1.0f, .objectId = float(m + 1)};
     m_gpu.draw(m, direct);
     endPass(name);
 }

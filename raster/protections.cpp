@@ -1,6 +1,7 @@
 // The protection table (docs/technique.md, "The protections") and the names derived from it.
 
 #include <algorithm>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,7 @@ std::span<const ProtectionInfo> protectionTable() {
          "shadows",
          &Protections::casterClip, false},
     };
+    static_assert(std::size(kTable) == kProtectionCount);
     return kTable;
 }
 
@@ -57,8 +59,8 @@ std::vector<std::string> Protections::disabledNames() const {
 }
 
 std::string variantName(const Protections& protections) {
-    if (protections == Protections{}) return "stencil";
-    if (protections == Protections::naive()) return "naive";
+    if (protections == Protections{}) return kStencilVariant;
+    if (protections == Protections::naive()) return kNaiveVariant;
     std::string name;
     for (const std::string& toggle : protections.disabledNames())
         name += (name.empty() ? "" : ",") + toggle;
@@ -66,8 +68,8 @@ std::string variantName(const Protections& protections) {
 }
 
 std::optional<Protections> protectionsFromName(std::string_view name) {
-    if (name == "stencil") return Protections{};
-    if (name == "naive") return Protections::naive();
+    if (name == kStencilVariant) return Protections{};
+    if (name == kNaiveVariant) return Protections::naive();
     if (name.empty()) return std::nullopt;
     Protections protections;
     while (!name.empty()) {

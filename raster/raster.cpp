@@ -133,17 +133,10 @@ void FrameRenderer::readAovs(Image& image) {
 
 void FrameRenderer::writeMetadata(Image& image, const RasterConfig& config,
                                   std::span<const glm::vec2> offsets) const {
-    aov::Provenance provenance;
-    provenance.renderer = "raster";
-    provenance.spp = config.spp;
-    provenance.sampleOffsets = offsets;
-    provenance.maxDepth = 1;
-    provenance.layers = true;
-    provenance.sceneFile = m_scene.path.string();
-    provenance.sceneHash = m_scene.contentHash;
-    if (m_scene.shadow) provenance.shadowAlpha = m_scene.shadow->alpha;
+    STENCILREF_CHECK_EQ(std::size_t(config.spp), offsets.size());
+    // One mirror level; shadowLayers counts the distinct caster surfaces of the additive draws.
     auto& m = image.metadata();
-    aov::writeCommonMetadata(m, provenance);
+    aov::writeCommonMetadata(m, scenes::renderProvenance(m_scene, "raster", offsets, 1, true));
     m[aov::kMetaVariant] = variantName(config.protections);
     std::string toggles;
     for (const std::string& t : config.protections.disabledNames())

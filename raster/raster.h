@@ -24,24 +24,22 @@
 #include <string_view>
 #include <vector>
 
+#include "core/aov.h"
 #include "core/image.h"
 #include "scenes/limits.h"
 #include "scenes/scenes.h"
 
 namespace stencilref::raster {
 
-/// Mask of the mirror-id bits of the stencil value.
-inline constexpr std::uint8_t kStencilMirrorMask = 0x07;
-/// Mask of the receiver-id bits (the id is shifted left by kStencilReceiverShift).
-inline constexpr std::uint8_t kStencilReceiverMask = 0x78;
-/// Where the receiver id starts in the stencil value.
-inline constexpr int kStencilReceiverShift = 3;
-/// The accept-once bit of the shadow passes.
-inline constexpr std::uint8_t kStencilAcceptOnceBit = 0x80;
+// The stencil bits are the `stencil` AOV's contract, kept in core/aov.h.
+using aov::kStencilAcceptOnceBit;
+using aov::kStencilMirrorMask;
+using aov::kStencilReceiverMask;
+using aov::kStencilReceiverShift;
 /// The most mirrors the stencil table holds (3 bits of ids).
-inline constexpr int kMaxMirrors = 7;
+inline constexpr int kMaxMirrors = aov::kStencilMaxMirrors;
 /// The most shadow receivers the stencil table holds (4 bits of ids).
-inline constexpr int kMaxReceivers = 15;
+inline constexpr int kMaxReceivers = aov::kStencilMaxReceivers;
 /// The most lights the shader takes (its light arrays are this long).
 inline constexpr int kMaxLights = 16;
 
@@ -76,11 +74,19 @@ struct ProtectionInfo {
     bool offInNaive;          ///< one of the three stencil protections the naive variant lacks
 };
 
-/// The seven protections, in the order of docs/technique.md's table.
+/// How many protections protectionTable() holds.
+inline constexpr std::size_t kProtectionCount = 7;
+/// The kProtectionCount protections, in the order of docs/technique.md's table.
 std::span<const ProtectionInfo> protectionTable();
 
-/// The name of the variant `protections` make: "stencil" when none is off, "naive" when exactly
-/// the three of Protections::naive() are off, else the toggles of those off joined by commas
+/// The name of the variant with every protection on, the technique complete.
+inline constexpr const char* kStencilVariant = "stencil";
+/// The name of the variant of Protections::naive().
+inline constexpr const char* kNaiveVariant = "naive";
+
+/// The name of the variant `protections` make: kStencilVariant when none is off, kNaiveVariant when
+/// exactly the three of Protections::naive() are off, else the toggles of those off joined by
+/// commas
 /// ("no-clip-plane", "no-mirror-stencil,no-cull-flip").
 std::string variantName(const Protections& protections);
 /// The protections of a variant name, the inverse of variantName: "stencil", "naive", or toggles

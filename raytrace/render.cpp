@@ -343,17 +343,9 @@ Image renderImage(const TracerState& state, const TraceConfig& config, TraceStat
     if (phases) *phases = sharePhaseSeconds(run.clock, run.seconds);
 
     const std::vector<glm::vec2> offsets = scenes::sampleOffsets(config.spp);
-    aov::Provenance provenance;
-    provenance.renderer = "raytrace";
-    provenance.spp = config.spp;
-    provenance.sampleOffsets = offsets;
-    provenance.maxDepth = config.maxDepth;
-    provenance.layers = config.layers;
-    provenance.sceneFile = scene.path.string();
-    provenance.sceneHash = scene.contentHash;
-    if (scene.shadow) provenance.shadowAlpha = scene.shadow->alpha;
     auto& meta = image.metadata();
-    aov::writeCommonMetadata(meta, provenance);
+    aov::writeCommonMetadata(
+        meta, scenes::renderProvenance(scene, "raytrace", offsets, config.maxDepth, config.layers));
     meta[aov::kMetaEmbreeVersion] = embreeVersion();
     return image;
 }

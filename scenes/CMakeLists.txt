@@ -1,6 +1,7 @@
 # scenes: the scene model, its JSON format, the D3DX matrices, textures and built-in meshes.
 add_library(stencilref_scenes
     camera.cpp
+    limits.cpp
     matrices.cpp
     meshes.cpp
     obj.cpp

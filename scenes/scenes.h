@@ -7,12 +7,14 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "core/aov.h"
 #include "scenes/limits.h"
 #include "scenes/texture.h"
 
@@ -231,5 +233,12 @@ void finishObject(Object& object, const std::string& file, const std::string& po
 
 /// FNV-1a 64 of `bytes`, as 16 lower-case hex digits.
 std::string hashBytes(std::string_view bytes);
+
+/// What a renderer records of an image of `scene` it made (aov::writeCommonMetadata): the
+/// renderer's name, its samples' `offsets`, the mirror levels drawn and whether shadowLayers
+/// counts distinct surfaces, with the scene's file, hash and shadow alpha. Both renderers build
+/// their provenance here, so that they cannot record a scene differently.
+aov::Provenance renderProvenance(const Scene& scene, const char* renderer,
+                                 std::span<const glm::vec2> offsets, int maxDepth, bool layers);
 
 }  // namespace stencilref::scenes

@@ -14,7 +14,7 @@
 namespace stencilref::validate {
 
 std::vector<std::string> variantNames() {
-    std::vector<std::string> names{"stencil", "naive"};
+    std::vector<std::string> names{raster::kStencilVariant, raster::kNaiveVariant};
     for (const raster::ProtectionInfo& info : raster::protectionTable())
         names.emplace_back(info.toggle);
     return names;

@@ -20,6 +20,22 @@ namespace stencilref::raster::detail {
 /// GL_CLIP_DISTANCEi disabled, so a disabled distance must also be written positive.
 inline constexpr glm::vec4 kNoClip{0.0f, 0.0f, 0.0f, 1.0f};
 
+/// The AOVs Mirror..ShadowLayers of aov::Aov that every fragment of a draw writes, by name.
+struct DrawAovs {
+    float mirror = 0.0f;
+    float bounces = 0.0f;
+    float objectId = 0.0f;
+    float receiver = 0.0f;
+    float shadow = 0.0f;
+    float shadowLayers = 0.0f;
+
+    /// The values in aov::Aov order, as the shader's uAov array takes them.
+    std::array<float, kDrawAovCount> values() const {
+        static_assert(kDrawAovCount == 6 && int(aov::Aov::ShadowLayers) == 5);
+        return {mirror, bounces, objectId, receiver, shadow, shadowLayers};
+    }
+};
+
 /// The surface shader's per-draw uniforms (raster/shaders/surface.*.glsl). Matrices are GLM
 /// column-vector matrices; planes are (n, d) with n.p + d >= 0 kept.
 struct DrawParams {
@@ -32,8 +48,7 @@ struct DrawParams {
     bool constantColour = false;
     glm::vec4 colour{0.0f, 0.0f, 0.0f, 1.0f};
     float z = 0.0f;
-    /// The AOVs Mirror..ShadowLayers of aov::Aov, in that order, written by every fragment.
-    std::array<float, kDrawAovCount> aov{};
+    DrawAovs aov;
 };
 
 /// The message of GL errors `glErrors` (takeGlErrors) while uploading `material`'s texture: the

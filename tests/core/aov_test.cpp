@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "core/aov.h"
+#include "core/tool.h"
 
 namespace stencilref {
 namespace {
@@ -185,6 +186,45 @@ TEST(AovDoc, MetadataTableNamesEveryKey) {
     }
     std::set<std::string> keys(aov::kMetadataKeys.begin(), aov::kMetadataKeys.end());
     EXPECT_EQ(documented, keys);
+}
+
+TEST(AovNames, AVirtualChannelNameReadsBackAsItsMirrorAndComponent) {
+    for (const int id : {1, 7, 12, 1000})
+        for (const char c : {'R', 'G', 'B'}) {
+            const auto parsed = aov::parseVirtualChannel(aov::virtualChannel(id, c));
+            ASSERT_TRUE(parsed) << id << c;
+            EXPECT_EQ(parsed->mirrorObjectId, id);
+            EXPECT_EQ(parsed->component, c);
+        }
+    EXPECT_EQ(aov::virtualChannel(12, 'G'), "virtual12.G");
+    for (const char* bad : {"virtual0.R", "virtual-1.R", "virtual1.A", "virtual.R", "virtual1.RG",
+                            "virtualx.R", "virtual1", "virtual1.", "virtual 1.R", "Virtual1.R"})
+        EXPECT_FALSE(aov::parseVirtualChannel(bad)) << bad;
+    EXPECT_TRUE(aov::looksLikeVirtualChannel("virtual1.A"));
+    EXPECT_FALSE(aov::looksLikeVirtualChannel("objectId"));
+}
+
+TEST(AovNames, SampleOffsetsReadBackAsWritten) {
+    const std::vector<glm::vec2> offsets = {{0.5f, 0.5f}, {0.25f, 0.75f}, {0.0f, 0.999f}};
+    EXPECT_EQ(aov::formatOffsets(offsets), "0.5,0.5;0.25,0.75;0,0.999");
+    EXPECT_EQ(aov::parseOffsets("0.5,0.5;0.25,0.75;0,0.999"), offsets);
+    std::string bad;
+    for (const char* text :
+         {"", "0.5", "0.5,0.5;", "1,0.5", "0.5,-0.1", "a,b", "0.5,0.5,0.5", "0.5;0.5", "nan,0.5"}) {
+        EXPECT_FALSE(aov::parseOffsets(text, &bad)) << text;
+    }
+    EXPECT_FALSE(aov::parseOffsets("0.5,0.5;1,0", &bad));
+    EXPECT_EQ(bad, "1,0");
+}
+
+TEST(AovStencil, TheBitsSplitTheByteAsTheTableSays) {
+    // docs/architecture.md: bits 0-2 the mirror id, 3-6 the receiver id, 7 accept-once.
+    EXPECT_EQ(aov::kStencilMirrorMask, 0b0000'0111);
+    EXPECT_EQ(aov::kStencilReceiverMask, 0b0111'1000);
+    EXPECT_EQ(aov::kStencilAcceptOnceBit, 0b1000'0000);
+    EXPECT_EQ(aov::kStencilMaxMirrors, 7);
+    EXPECT_EQ(aov::kStencilMaxReceivers, 15);
+    EXPECT_EQ(15 << aov::kStencilReceiverShift, aov::kStencilReceiverMask);
 }
 
 }  // namespace
