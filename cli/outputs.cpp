@@ -3,7 +3,6 @@
 #include "cli/outputs.h"
 
 #include <cstdio>
-#include <fstream>
 
 #include "core/error.h"
 
@@ -38,12 +37,7 @@ void RunOutputs::stageText(const std::string& path, const std::string& text) {
         m_stdout += text;
         return;
     }
-    m_set.stage(path, [&](const std::filesystem::path& temporary) {
-        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        out << text;
-        out.close();
-        if (!out) throw Error(path, "cannot write the file");
-    });
+    m_set.stageBytes(path, text);
 }
 
 void RunOutputs::commit() {

@@ -284,6 +284,16 @@ void OutputSet::commit() {
     m_impl->entries.clear();  // removes the write-through contents
 }
 
+void OutputSet::stageBytes(const fs::path& output, std::string_view bytes) {
+    stage(output, [&](const fs::path& temporary) {
+        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+        if (!out) throw Error(output.string(), "cannot open the file for writing");
+        out.write(bytes.data(), std::streamsize(bytes.size()));
+        out.close();
+        if (!out) throw Error(output.string(), "cannot write the file");
+    });
+}
+
 void writeAtomically(const fs::path& path,
                      const std::function<void(const fs::path& temporary)>& write) {
     OutputSet outputs;
@@ -293,13 +303,10 @@ void writeAtomically(const fs::path& path,
 }
 
 void writeFileAtomically(const fs::path& path, std::string_view bytes) {
-    writeAtomically(path, [&](const fs::path& temporary) {
-        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(path.string(), "cannot open the file for writing");
-        out.write(bytes.data(), std::streamsize(bytes.size()));
-        out.close();
-        if (!out) throw Error(path.string(), "cannot write the file");
-    });
+    OutputSet outputs;
+    outputs.add(path);
+    outputs.stageBytes(path, bytes);
+    outputs.commit();
 }
 
 }  // namespace stencilref

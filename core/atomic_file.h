@@ -59,6 +59,9 @@ public:
     /// outputs may be staged on different threads at once (not while outputs are added).
     void stage(const std::filesystem::path& output,
                const std::function<void(const std::filesystem::path& temporary)>& write);
+    /// Stages `bytes` as the content of an added output: the one way our outputs write bytes.
+    /// Throws stencilref::Error naming the output when its temporary file cannot be written.
+    void stageBytes(const std::filesystem::path& output, std::string_view bytes);
     /// Renames every staged file into place, then writes the write-through targets. Throws
     /// stencilref::Error when a rename or a write fails.
     void commit();

@@ -3,7 +3,6 @@
 #include "validate/report.h"
 
 #include <algorithm>
-#include <fstream>
 #include <string_view>
 
 #include "core/atomic_file.h"
@@ -43,17 +42,6 @@ int Report::exitCode() const {
     return 2;
 }
 
-namespace {
-
-void writeBytes(const std::filesystem::path& path, std::string_view bytes) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) throw Error(path.string(), "cannot write");
-}
-
-}  // namespace
-
 void writeReport(const Report& report, const std::filesystem::path& dir) {
     const std::pair<const char*, std::string> files[] = {
         {"report.json", reportJson(report)},
@@ -63,11 +51,7 @@ void writeReport(const Report& report, const std::filesystem::path& dir) {
     };
     OutputSet outputs;
     for (const auto& [name, bytes] : files) outputs.add(dir / name);
-    // Not a structured binding: clang before 16 cannot capture one in a lambda (the fuzz preset).
-    for (const auto& file : files)
-        outputs.stage(dir / file.first, [&](const std::filesystem::path& temporary) {
-            writeBytes(temporary, file.second);
-        });
+    for (const auto& [name, bytes] : files) outputs.stageBytes(dir / name, bytes);
     outputs.commit();
 }
 
