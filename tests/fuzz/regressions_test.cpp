@@ -47,7 +47,11 @@ class FuzzRegressionTest : public testing::TestWithParam<Harness> {};
 
 TEST_P(FuzzRegressionTest, EveryKeptFindingIsReadOrRefusedWithAnError) {
     const Harness harness = GetParam();
-    for (const fs::path& file : filesIn(kFuzzDir / "regressions" / harness.target)) {
+    const std::vector<fs::path> files = filesIn(kFuzzDir / "regressions" / harness.target);
+    // Every target keeps at least one input that once broke a reader or sits at one of its
+    // limits, so that this test runs its harness on something.
+    EXPECT_FALSE(files.empty()) << "fuzz/regressions/" << harness.target << " is empty";
+    for (const fs::path& file : files) {
         SCOPED_TRACE(file.string());
         const std::vector<std::uint8_t> bytes = readBytes(file);
         EXPECT_NO_THROW(harness.run(bytes));

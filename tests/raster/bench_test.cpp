@@ -1,5 +1,6 @@
 // raster/bench.h: timed frames name every pass in order and draw what Rasterizer draws.
 
+#include <chrono>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -28,7 +29,8 @@ std::vector<std::string> passNames(const TimedFrame& frame) {
     std::vector<std::string> names;
     for (const PassTiming& t : frame.passes) {
         names.push_back(t.name);
-        EXPECT_GE(t.ms, 0.0) << t.name;
+        // Every pass draws and waits for the GPU: its time is more than nothing.
+        EXPECT_GT(t.ms, 0.0) << t.name;
     }
     return names;
 }
@@ -46,7 +48,16 @@ TEST(BenchRasterizer, TimesEveryPassOfTheDemoInOrderAndDrawsWhatRenderDraws) {
     const scenes::Scene scene = smallDemo();
     RasterConfig config;
     config.spp = 2;  // times are summed over the samples: each pass is named once
-    const TimedFrame frame = BenchRasterizer(scene).render(config);
+    BenchRasterizer bench(scene);
+    const auto start = std::chrono::steady_clock::now();
+    const TimedFrame frame = bench.render(config);
+    const double wallMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    // The passes run one after the other inside the frame: their times add up to at most the
+    // frame's wall time, measured here on another clock reading.
+    double passMs = 0.0;
+    for (const PassTiming& t : frame.passes) passMs += t.ms;
+    EXPECT_LE(passMs, wallMs);
     EXPECT_EQ(passNames(frame),
               (std::vector<std::string>{"scene", "shadow", "mirror1.mark", "mirror1.reset",
                                         "mirror1.reflect", "mirror1.shadow", "mirror1.term"}));

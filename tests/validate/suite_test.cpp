@@ -5,13 +5,16 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/aov.h"
 #include "core/error.h"
+#include "core/image.h"
 #include "tests/support/run_cli.h"
 #include "validate/validate.h"
 
@@ -190,6 +193,87 @@ TEST(Validate, AUsersImagesAreJudgedAndAMissingOneIsAnError) {
     const auto report = readJson(out / "report.json");
     ASSERT_EQ(report["rows"].size(), 2u);
     EXPECT_TRUE(report["settings"]["testMode"].get<bool>());
+}
+
+std::string readBytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Determinism across processes and thread counts: two runs of the same scene, one thread and
+// one job against two of each, in two processes, give the same report.json but for the clock;
+// and the same report read by `merge` in two processes gives the same bytes in every file.
+TEST(Validate, SameScenesSameReportWhateverTheProcessAndThreads) {
+    const fs::path dir = scratch("same");
+    fs::remove_all(dir);
+    writeText(dir / "good.json", smallScene(R"({"stencil": "pass", "naive": ["mirror_leak"]})"));
+    const fs::path one = scratch("same-1"), two = scratch("same-2"), mergedA = scratch("same-ma"),
+                   mergedB = scratch("same-mb");
+    for (const fs::path& p : {one, two, mergedA, mergedB}) fs::remove_all(p);
+    ASSERT_NE(runCli("validate '" + dir.string() + "' -q --jobs 1 --threads 1 --out '" +
+                     one.string() + "'")
+                  .status,
+              2);
+    ASSERT_NE(runCli("validate '" + dir.string() + "' -q --jobs 2 --threads 2 --out '" +
+                     two.string() + "'")
+                  .status,
+              2);
+    const auto withoutClock = [](const fs::path& p) {
+        nlohmann::json report = readJson(p / "report.json");
+        for (auto& row : report["rows"]) row.erase("seconds");
+        for (const char* key : {"totalSeconds", "cpuSeconds", "slowestScene", "slowestSeconds"})
+            report.erase(key);
+        return report;
+    };
+    EXPECT_EQ(withoutClock(one), withoutClock(two));
+    EXPECT_EQ(readBytes(one / "good/0/naive.diff.png"), readBytes(two / "good/0/naive.diff.png"));
+
+    ASSERT_NE(runCli("merge '" + one.string() + "' -q --out '" + mergedA.string() + "'").status, 2);
+    ASSERT_NE(runCli("merge '" + one.string() + "' -q --out '" + mergedB.string() + "'").status, 2);
+    for (const char* file : {"report.json", "index.html", "junit.xml", "summary.md"}) {
+        const std::string a = readBytes(mergedA / file);
+        EXPECT_FALSE(a.empty()) << file;
+        EXPECT_EQ(a, readBytes(mergedB / file)) << file;
+    }
+}
+
+// The goldens' tolerant path: a golden made on another CPU ISA (faked in its metadata) is held
+// against the fresh reference within the thresholds, not bit for bit; it passes as it is, and
+// fails once its colour is changed by more than the fail threshold.
+TEST(Validate, AGoldenOfAnotherIsaIsComparedWithinTheThresholds) {
+    const fs::path dir = scratch("golden-isa");
+    fs::remove_all(dir);
+    writeText(dir / "scene.json", smallScene(R"({"stencil": "pass"})"));
+    const fs::path goldens = scratch("golden-isa-goldens"), out = scratch("golden-isa-out");
+    fs::remove_all(goldens);
+    fs::remove_all(out);
+    const std::string validate = "validate '" + dir.string() + "' -q --goldens '" +
+                                 goldens.string() + "' --out '" + out.string() + "' ";
+    ASSERT_EQ(runCli(validate + "--update-goldens").status, 0);
+    const fs::path golden = goldens / "scene.0.exr";
+    Image image = readImage(golden);
+    const std::string isa = image.metadata().at(aov::kMetaCpuIsa);
+    image.metadata()[aov::kMetaCpuIsa] = "another-isa";
+    writeImage(image, golden);
+
+    auto r = runCli(validate + "--check-goldens");
+    EXPECT_EQ(r.status, 0) << r.out;
+    auto check = readJson(out / "report.json")["goldens"];
+    ASSERT_EQ(check.size(), 1u);
+    EXPECT_FALSE(check[0]["exact"].get<bool>());
+    EXPECT_EQ(check[0]["status"], "pass") << check.dump(2);
+    EXPECT_NE(check[0]["why"].get<std::string>().find("another-isa"), std::string::npos);
+    EXPECT_NE(check[0]["why"].get<std::string>().find(isa), std::string::npos);
+
+    // Every pixel's red 0.1 higher (linear): far beyond 3/255 in sRGB wherever it is lit.
+    for (float& red : image.channel("R")) red += 0.1f;
+    writeImage(image, golden);
+    r = runCli(validate + "--check-goldens");
+    EXPECT_NE(r.status, 0) << r.out;
+    check = readJson(out / "report.json")["goldens"];
+    ASSERT_EQ(check.size(), 1u);
+    EXPECT_FALSE(check[0]["exact"].get<bool>());
+    EXPECT_EQ(check[0]["status"], "fail") << check.dump(2);
 }
 
 TEST(Validate, BadOptionsExitTwo) {
