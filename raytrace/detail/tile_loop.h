@@ -58,8 +58,8 @@ struct Path {
     int depth;         ///< reflections performed
 };
 
-/// The bare loop resets an array of these per tile, as it has since it was first measured, so
-/// that its work and figures stay comparable; the renderer keeps its AOVs as planes.
+/// One pixel's AOVs in the bare loop, whose array of these is reset per tile (docs/performance.md,
+/// "The bare loop's per-pixel AOVs"); the renderer keeps its AOVs as planes.
 struct PixelAovs {
     float mirror = 0.0f;
     float bounces = 0.0f;
