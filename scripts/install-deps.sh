@@ -8,6 +8,9 @@ packages=(
     libembree-dev libglm-dev libopenimageio-dev libopenexr-dev libosmesa6-dev libtbb-dev
     nlohmann-json3-dev libcli11-dev libfmt-dev libtinyobjloader-dev libgtest-dev
     openimageio-tools chromium
+    # The report page: its script's lint (node --check) and its browser test (Selenium driving
+    # headless Chromium through chromedriver).
+    nodejs chromium-driver python3-selenium
     # The fuzzers (scripts/fuzz.sh): clang, its libFuzzer runtime and ASan's symbolizer.
     clang libclang-rt-14-dev llvm-14
 )

@@ -17,6 +17,13 @@ bash scripts/check-repo.sh
 step "format check (clang-format --dry-run -Werror)"
 git ls-files -- '*.cpp' '*.h' | xargs clang-format --dry-run -Werror
 
+# The report page's script (validate/report/): its syntax (node --check) and its format
+# (clang-format, the repository's style); the page test's Python: its syntax.
+step "page lint (node --check, clang-format on report.js)"
+git ls-files -- 'validate/report/*.js' | xargs -n1 node --check
+git ls-files -- 'validate/report/*.js' | xargs clang-format --dry-run -Werror
+git ls-files -- '*.py' | xargs -n1 python3 -c 'import ast, sys; ast.parse(open(sys.argv[1]).read(), sys.argv[1])'
+
 # The fuzzers' build (the readers alone, with clang) runs in the background from here on, at
 # the lowest priority: it takes the CPU time that the builds and test suites below leave idle
 # and so hardly slows them; the fuzzers run after the suites (scripts/fuzz.sh --ci).

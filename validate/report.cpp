@@ -54,7 +54,9 @@ void writeBytes(const std::filesystem::path& path, std::string_view bytes) {
 
 }  // namespace
 
-void writeReport(const Report& report, const std::filesystem::path& dir) {
+void writeReport(const Report& given, const std::filesystem::path& dir) {
+    Report report = given;
+    addThumbnails(report, dir);
     const std::pair<const char*, std::string> files[] = {
         {"report.json", reportJson(report)},
         {"index.html", reportHtml(report)},

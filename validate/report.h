@@ -25,12 +25,20 @@ enum class RowStatus {
 /// "pass", "fail" or "error".
 const char* rowStatusName(RowStatus status);
 
+/// An inclusive pixel rectangle, row 0 at the top (compare's BoundingBox).
+struct PixelBox {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+
+    bool operator==(const PixelBox&) const = default;
+};
+
 /// One artifact class's pixels in a row's comparison.
 struct ClassCount {
-    std::string name;        ///< compare's class name ("mirror_leak", ...)
-    std::size_t pixels = 0;  ///< failing pixels of that class
-    bool fails = false;      ///< the class, on its own, fails the verdict (beyond its budget)
-    bool expected = false;   ///< the scene's expectation lists it
+    std::string name;             ///< compare's class name ("mirror_leak", ...)
+    std::size_t pixels = 0;       ///< failing pixels of that class
+    bool fails = false;           ///< the class, on its own, fails the verdict (beyond its budget)
+    bool expected = false;        ///< the scene's expectation lists it
+    std::optional<PixelBox> box;  ///< where its pixels are; nullopt when it has none
 
     bool operator==(const ClassCount&) const = default;
 };
@@ -58,9 +66,18 @@ struct RowImages {
     std::string classes;    ///< the class map PNG
     std::string referenceExr;
     std::string testExr;
+    /// Small copies of reference, test, diff and classes for the page's list (writeReport makes
+    /// them; kThumbnailWidth wide), in that order; empty when not made.
+    std::string referenceThumb, testThumb, diffThumb, classesThumb;
+    int width = 0, height = 0;  ///< the PNGs' size in pixels (0: unknown)
+    double diffScale = 0.0;     ///< the diff map's |reference − test| scale (0: no diff map)
 
     bool operator==(const RowImages&) const = default;
 };
+
+/// The width of the row thumbnails in pixels (their height keeps the aspect ratio). Thumbnails
+/// are made only of images wider than this.
+inline constexpr int kThumbnailWidth = 160;
 
 /// One scene × expectation set × variant.
 struct Row {
@@ -142,8 +159,16 @@ struct Report {
 };
 
 /// Writes index.html, report.json, junit.xml and summary.md into `dir` (which exists); each file
-/// whole or not at all. The row images are already there.
+/// whole or not at all. The row images are already there: first, every row PNG that is there
+/// gets a thumbnail beside it (addThumbnails), and the files name them.
 void writeReport(const Report& report, const std::filesystem::path& dir);
+
+/// Writes a thumbnail beside each of the rows' PNGs that exists under `dir` (`X.png` gets
+/// `X.thumb.png`, kThumbnailWidth wide) and records it, and the images' size read from the files,
+/// in the rows. The
+/// reference and test are averaged; the diff and class maps keep each block's brightest pixel,
+/// so that a few failing pixels still show. A PNG that cannot be read gets no thumbnail.
+void addThumbnails(Report& report, const std::filesystem::path& dir);
 
 /// report.json's text (also what writeReport writes).
 std::string reportJson(const Report& report);

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "compare/compare.h"
 #include "core/error.h"
 #include "validate/report.h"
 
@@ -23,10 +24,25 @@ namespace {
 /// A value that does not apply (an empty string) is null.
 json nullIfEmpty(const std::string& text) { return text.empty() ? json(nullptr) : json(text); }
 
+/// Compare's classes in order with their class-map colours ("#rrggbb").
+json legendJson() {
+    json legend = json::array();
+    for (int i = 1; i <= compare::kClassCount; ++i) {
+        const auto cls = static_cast<compare::ArtifactClass>(i);
+        const auto c = compare::classColour(cls);
+        legend.push_back({{"name", compare::className(cls)},
+                          {"colour", fmt::format("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])}});
+    }
+    return legend;
+}
+
 }  // namespace
 
 void to_json(json& j, const ClassCount& c) {
     j = {{"name", c.name}, {"pixels", c.pixels}, {"fails", c.fails}, {"expected", c.expected}};
+    j["box"] =
+        c.box ? json{{"x0", c.box->x0}, {"y0", c.box->y0}, {"x1", c.box->x1}, {"y1", c.box->y1}}
+              : json(nullptr);
 }
 
 void to_json(json& j, const RowMetrics& m) {
@@ -48,7 +64,15 @@ void to_json(json& j, const RowImages& i) {
          {"diff", nullIfEmpty(i.diff)},
          {"classes", nullIfEmpty(i.classes)},
          {"referenceExr", nullIfEmpty(i.referenceExr)},
-         {"testExr", nullIfEmpty(i.testExr)}};
+         {"testExr", nullIfEmpty(i.testExr)},
+         {"thumbnails",
+          {{"reference", nullIfEmpty(i.referenceThumb)},
+           {"test", nullIfEmpty(i.testThumb)},
+           {"diff", nullIfEmpty(i.diffThumb)},
+           {"classes", nullIfEmpty(i.classesThumb)}}},
+         {"width", i.width},
+         {"height", i.height},
+         {"diffScale", i.diffScale}};
 }
 
 void to_json(json& j, const Row& r) {
@@ -108,7 +132,8 @@ void to_json(json& j, const Report& r) {
          {"totalSeconds", r.totalSeconds},
          {"cpuSeconds", r.cpuSeconds},
          {"slowestScene", nullIfEmpty(r.slowestScene)},
-         {"slowestSeconds", r.slowestSeconds}};
+         {"slowestSeconds", r.slowestSeconds},
+         {"legend", legendJson()}};
 }
 
 std::string reportJson(const Report& report) {
@@ -127,6 +152,9 @@ public:
     [[noreturn]] void fail(const std::string& what) const {
         throw Error(m_file, m_pointer.empty() ? "/" : m_pointer, what);
     }
+    /// Whether the object has `key` (for the keys added to schema 1 after its first release,
+    /// which older files lack).
+    bool has(const char* key) const { return m_value.is_object() && m_value.contains(key); }
     Node operator[](const char* key) const {
         if (!m_value.is_object()) fail("expected an object, got " + shown());
         const auto it = m_value.find(key);
@@ -145,6 +173,7 @@ public:
         if (!m_value.is_string()) fail("expected a string, got " + shown());
         return m_value.get<std::string>();
     }
+    bool isNull() const { return m_value.is_null(); }
     /// A string, or null for empty.
     std::string textOrNull() const { return m_value.is_null() ? std::string() : text(); }
     bool flag() const {
@@ -192,7 +221,14 @@ private:
 };
 
 ClassCount readClass(const Node& n) {
-    return {n["name"].text(), n["pixels"].count(), n["fails"].flag(), n["expected"].flag()};
+    ClassCount c{n["name"].text(), n["pixels"].count(), n["fails"].flag(), n["expected"].flag(),
+                 std::nullopt};
+    if (n.has("box") && !n["box"].isNull()) {
+        const Node box = n["box"];
+        c.box = PixelBox{box["x0"].integer(), box["y0"].integer(), box["x1"].integer(),
+                         box["y1"].integer()};
+    }
+    return c;
 }
 
 RowMetrics readMetrics(const Node& n) {
@@ -211,8 +247,24 @@ RowMetrics readMetrics(const Node& n) {
 }
 
 RowImages readImages(const Node& n) {
-    return {n["reference"].textOrNull(), n["test"].textOrNull(),         n["diff"].textOrNull(),
-            n["classes"].textOrNull(),   n["referenceExr"].textOrNull(), n["testExr"].textOrNull()};
+    RowImages i;
+    i.reference = n["reference"].textOrNull();
+    i.test = n["test"].textOrNull();
+    i.diff = n["diff"].textOrNull();
+    i.classes = n["classes"].textOrNull();
+    i.referenceExr = n["referenceExr"].textOrNull();
+    i.testExr = n["testExr"].textOrNull();
+    if (n.has("thumbnails")) {
+        const Node t = n["thumbnails"];
+        i.referenceThumb = t["reference"].textOrNull();
+        i.testThumb = t["test"].textOrNull();
+        i.diffThumb = t["diff"].textOrNull();
+        i.classesThumb = t["classes"].textOrNull();
+    }
+    if (n.has("width")) i.width = n["width"].integer();
+    if (n.has("height")) i.height = n["height"].integer();
+    if (n.has("diffScale")) i.diffScale = n["diffScale"].number();
+    return i;
 }
 
 Row readRow(const Node& n) {

@@ -215,6 +215,8 @@ std::vector<ClassCount> classCounts(const compare::CompareResult& result,
         ClassCount c;
         c.name = compare::className(cls);
         c.pixels = result.diagnosis.of(cls).pixels;
+        if (const auto& box = result.diagnosis.of(cls).box)
+            c.box = PixelBox{box->x0, box->y0, box->x1, box->y1};
         c.fails = std::find(failing.begin(), failing.end(), cls) != failing.end();
         c.expected = std::find(expectation.classes.begin(), expectation.classes.end(), c.name) !=
                      expectation.classes.end();
@@ -416,6 +418,7 @@ private:
         writeImage(compare::makeClassMap(reference, result), m_ctx.options.outDir / classes);
         row.images.diff = diff.generic_string();
         row.images.classes = classes.generic_string();
+        row.images.diffScale = kDiffScale;
         row.commands.push_back(
             fmt::format("stencilref compare {} {}{} --diff-map {} --diff-scale {:g} --class-map {}",
                         refName(s), testExr, thresholdFlags(config), diff.generic_string(),

@@ -1,9 +1,12 @@
-// The page in a real browser: headless Chromium opens index.html from file:// with `#selftest`,
-// the page's script opens the first row's detail view and flips reference and test, and writes
-// what it saw into the DOM, which Chromium dumps. Skipped where Chromium is not installed.
+// The page in a real browser: the report writer's page for a report of hostile strings and for an
+// all-pass report with breakages caught as expected, driven in headless Chromium through
+// chromedriver by tests/validate/report_page_test.py (Selenium). The script filters, zooms,
+// pans, steps with j/k, goes Back, tabs round the detail view and measures the layout; it prints
+// one line per check. Skipped where Chromium, chromedriver or python3-selenium is missing.
 
 #include <unistd.h>
 
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -21,37 +24,68 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The Chromium executable on PATH, or empty.
-std::string findChromium() {
-    for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-        const std::string probe = std::string("command -v ") + name + " >/dev/null 2>&1";
-        if (std::system(probe.c_str()) == 0) return name;
-    }
+bool runs(const std::string& command) {
+    return std::system((command + " >/dev/null 2>&1").c_str()) == 0;
+}
+
+/// A Python 3 that has Selenium (Debian's python3-selenium is in the system Python, which a
+/// python3 earlier on PATH may not be), or empty.
+std::string findPython() {
+    for (const char* python : {"python3", "/usr/bin/python3"})
+        if (runs(std::string(python) + " -c 'import selenium'")) return python;
     return {};
 }
 
-/// A small image: a gradient, with a square of `mark` (the test's artifact) when given.
-Image tinyImage(float base, const std::array<float, 3>& mark, bool marked) {
-    Image image(24, 16);
+/// A 640 × 480 picture: a gradient (`base` its brightness), with, when `marked`, a 6 × 4 square
+/// of `mark` at (400, 231) — around the sample row's worst pixel (402, 233).
+Image picture(float base, const std::array<float, 3>& mark, bool marked) {
+    Image image(640, 480);
     for (int y = 0; y < image.height(); ++y)
         for (int x = 0; x < image.width(); ++x) {
-            const bool inMark = marked && x >= 8 && x < 14 && y >= 4 && y < 10;
+            const bool inMark = marked && x >= 400 && x < 406 && y >= 231 && y < 235;
             for (std::size_t c = 0; c < 3; ++c)
-                image.at(c, x, y) = inMark ? mark[c] : base * float(x + y) / 40.0f;
+                image.at(c, x, y) = inMark ? mark[c] : base * float(x + y) / 1120.0f;
         }
     return image;
 }
 
 void writeRowImages(const fs::path& dir, const RowImages& images) {
     const auto write = [&](const std::string& path, const Image& image) {
-        if (path.empty()) return;
+        if (path.empty() || fs::exists(dir / path)) return;
         fs::create_directories((dir / path).parent_path());
         writeImage(image, dir / path);
     };
-    write(images.reference, tinyImage(1.0f, {}, false));
-    write(images.test, tinyImage(1.0f, {0.0f, 1.0f, 1.0f}, true));
-    write(images.diff, tinyImage(0.0f, {1.0f, 1.0f, 0.0f}, true));
-    write(images.classes, tinyImage(0.2f, {0.0f, 1.0f, 1.0f}, true));
+    write(images.reference, picture(1.0f, {}, false));
+    write(images.test, picture(1.0f, {0.0f, 1.0f, 1.0f}, true));
+    write(images.diff, picture(0.0f, {1.0f, 1.0f, 0.0f}, true));
+    write(images.classes, picture(0.2f, {0.0f, 1.0f, 1.0f}, true));
+}
+
+/// An all-pass report of 40 rows: three in four are breakages caught as expected (compare
+/// fails them, the scene expects it), the others plain passes. Every row shows the same images.
+Report caughtReport() {
+    Report report = testing::sampleReport();
+    report.rows.clear();
+    report.goldens.clear();
+    for (int k = 0; k < 40; ++k) {
+        Row row = testing::failingRow();
+        row.scene = "scene-" + std::to_string(100 + k);
+        row.sceneFile = "scenes/" + row.scene + ".json";
+        row.images = testing::images("rows/shared/", true);
+        row.status = RowStatus::Pass;
+        if (k % 4 == 3) {
+            row.expected = "pass";
+            row.verdict = "pass";
+            row.reason = "no pixel fails";
+            row.classes.clear();
+        } else {
+            row.expected = "mirror_leak, double_blend";
+            for (ClassCount& c : row.classes) c.expected = c.name != "edge";
+        }
+        row.message.clear();
+        report.rows.push_back(row);
+    }
+    return report;
 }
 
 std::string readFile(const fs::path& path) {
@@ -61,44 +95,43 @@ std::string readFile(const fs::path& path) {
     return text.str();
 }
 
-std::size_t occurrences(const std::string& text, const std::string& what) {
-    std::size_t n = 0;
-    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
-        ++n;
-    return n;
-}
+TEST(ReportBrowser, PageWorksInChromium) {
+    if (!runs("command -v chromium") || !runs("command -v chromedriver"))
+        GTEST_SKIP() << "chromium or chromedriver is not installed: the page is not run";
+    const std::string python = findPython();
+    if (python.empty()) GTEST_SKIP() << "python3-selenium is not installed: the page is not run";
 
-TEST(ReportBrowser, SelfTestRendersEveryRowAndFlips) {
-    const std::string chromium = findChromium();
-    if (chromium.empty())
-        GTEST_SKIP() << "chromium is not installed: the page is not run in a browser";
-    const fs::path dir =
+    const fs::path root =
         fs::temp_directory_path() / ("stencilref-report-browser-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    Report report = testing::sampleReport();
-    report.rows[1].scene += testing::kHostile;  // must show as text, not become an element
-    for (const Row& row : report.rows) writeRowImages(dir, row.images);
-    writeReport(report, dir);
+    fs::remove_all(root);
+    const fs::path hostile = root / "hostile", caught = root / "caught";
+    for (const auto& [dir, report] :
+         {std::pair{hostile, testing::hostileReport()}, std::pair{caught, caughtReport()}}) {
+        fs::create_directories(dir);
+        for (const Row& row : report.rows) writeRowImages(dir, row.images);
+        writeReport(report, dir);
+    }
 
-    const fs::path dump = dir / "dom.html";
+    const fs::path log = root / "page-test.log";
     const std::string command =
-        "timeout 90 " + chromium +
-        " --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking"
-        " --disable-dev-shm-usage --user-data-dir='" +
-        (dir / "profile").string() + "' --virtual-time-budget=5000 --dump-dom 'file://" +
-        (dir / "index.html").string() + "#selftest' > '" + dump.string() + "' 2> '" +
-        (dir / "chromium.log").string() + "'";
-    ASSERT_EQ(std::system(command.c_str()), 0) << command << "\n" << readFile(dir / "chromium.log");
-    const std::string dom = readFile(dump);
-    EXPECT_NE(dom.find("<pre id=\"selftest\">rows=3/3 detail=ok flip=ok swipe=ok side=4</pre>"),
-              std::string::npos)
-        << dom.substr(std::min(dom.size(), dom.rfind("<pre")));
-    EXPECT_EQ(occurrences(dom, "<tr class=\"row "), 3u);
-    EXPECT_EQ(occurrences(dom, "<img src=\"x\""), 0u);
-    EXPECT_EQ(occurrences(dom, "onerror=\""), 0u);
-    EXPECT_NE(dom.find("&lt;/script&gt;&lt;img src=x onerror=alert(1)&gt;"), std::string::npos);
-    fs::remove_all(dir);
+        "timeout 240 " + python +
+        " '" STENCILREF_SOURCE_DIR "/tests/validate/report_page_test.py' '" + hostile.string() +
+        "' '" + caught.string() + "' > '" + log.string() + "' 2>&1";
+    const int rc = std::system(command.c_str());
+    const std::string out = readFile(log);
+    EXPECT_EQ(rc, 0) << out;
+    // The script's checks, each named here so that none can silently go missing.
+    for (const char* check : {"ok rows",           "ok hostile-text",        "ok image-urls",
+                              "ok chips",          "ok error-row",           "ok filter",
+                              "ok count-filter",   "ok sticky-header",       "ok back-forward",
+                              "ok focus-trap",     "ok zoom-at-cursor",      "ok drag-pans",
+                              "ok pan-every-edge", "ok flip-zoom-left-edge", "ok worst-pixel",
+                              "ok next-region",    "ok diff-gain",           "ok keys-after-slider",
+                              "ok enter-on-cmds",  "ok wheel-stays",         "ok jk-caught",
+                              "ok caught-rows",    "ok layout-1280",         "ok layout-800",
+                              "ok detail-1440",    "ok detail-2560"})
+        EXPECT_NE(out.find(std::string(check) + "\n"), std::string::npos) << check << "\n" << out;
+    if (!HasFailure() && !std::getenv("STENCILREF_KEEP_PAGE_TEST")) fs::remove_all(root);
 }
 
 }  // namespace

@@ -41,23 +41,23 @@ TEST(ReportHtml, EscapesHostileStrings) {
     EXPECT_EQ(occurrences(html, "<script"), 2u);
     EXPECT_EQ(occurrences(html, "<img src=x"), 0u);
     EXPECT_EQ(occurrences(html, "onerror=alert(1)>"), 0u);
-    EXPECT_NE(
-        html.find("&lt;/script&gt;&lt;img src=x onerror=alert(1)&gt; &quot;q&quot; &#39;a&#39; "
-                  "&amp; ]]&gt; | new\nline"),
-        std::string::npos);
-    EXPECT_EQ(occurrences(html, "\"><script>alert(1)"), 0u);  // the image path, as a URL
-    EXPECT_NE(html.find("diff.png%22%3E%3Cscript%3Ealert%281%29%3C/script%3E.png"),
+    EXPECT_EQ(occurrences(html, "\"><script>alert(1)"), 0u);  // the image path
+    // In the data, the markup characters are \u escapes (the page sets them as text).
+    EXPECT_NE(html.find("\\u003c/script\\u003e\\u003cimg src=x onerror=alert(1)\\u003e"),
               std::string::npos);
 }
 
-TEST(ReportHtml, ScriptDataIsJsonWithoutMarkup) {
-    const std::string data = pageData(reportHtml(hostileReport()));
+TEST(ReportHtml, ScriptDataIsReportJsonWithoutMarkup) {
+    const Report report = hostileReport();
+    const std::string data = pageData(reportHtml(report));
     EXPECT_EQ(data.find_first_of("<>&"), std::string::npos);
+    // One schema: the page's data is report.json's own document.
+    EXPECT_EQ(nlohmann::json::parse(data), nlohmann::json::parse(reportJson(report)));
     const nlohmann::json j = nlohmann::json::parse(data);
     ASSERT_EQ(j["rows"].size(), 3u);
-    EXPECT_EQ(j["rows"][0]["scene"], "broken" + testing::kHostile);  // errors first
-    EXPECT_EQ(j["rows"][1]["status"], "fail");
-    EXPECT_EQ(j["rows"][2]["status"], "pass");
+    EXPECT_EQ(j["rows"][0]["scene"], "broken" + testing::kHostile);  // report order
+    EXPECT_EQ(j["rows"][0]["status"], "error");
+    EXPECT_EQ(j["rows"][2]["status"], "fail");
 }
 
 TEST(ReportHtml, EscapesLineSeparatorsInScriptData) {
@@ -77,19 +77,19 @@ TEST(ReportHtml, SameReportSameBytes) {
     EXPECT_EQ(reportSummary(sampleReport()), reportSummary(sampleReport()));
 }
 
-TEST(ReportHtml, RowsFailuresFirstWithClassColours) {
+TEST(ReportHtml, LegendHasCompareColoursAndNothingFromTheNetwork) {
     const std::string html = reportHtml(sampleReport());
-    const std::size_t error = html.find("<tr class=\"row s-error\"");
-    const std::size_t fail = html.find("<tr class=\"row s-fail\"");
-    const std::size_t pass = html.find("<tr class=\"row s-pass\"");
-    ASSERT_NE(pass, std::string::npos);
-    EXPECT_LT(error, fail);
-    EXPECT_LT(fail, pass);
-    EXPECT_NE(html.find("class=\"chip unexpected fails\" style=\"--c:#00ffff\""),
-              std::string::npos);
-    EXPECT_NE(html.find("class=\"chip expected\" style=\"--c:#ffff00\""), std::string::npos);
-    EXPECT_NE(html.find("src=\"rows/teapot-0-naive/classes.png\""), std::string::npos);
-    EXPECT_EQ(html.find("http"), std::string::npos);  // nothing from the network
+    const nlohmann::json legend = nlohmann::json::parse(pageData(html))["legend"];
+    // The class map's colours (docs/compare.md): mirror_leak cyan, edge yellow.
+    const auto colour = [&](const std::string& name) {
+        for (const auto& c : legend)
+            if (c["name"] == name) return c["colour"].get<std::string>();
+        return std::string();
+    };
+    EXPECT_EQ(colour("mirror_leak"), "#00ffff");
+    EXPECT_EQ(colour("edge"), "#ffff00");
+    EXPECT_EQ(html.find("http"), std::string::npos);       // nothing from the network
+    EXPECT_EQ(html.find("@@REPORT_"), std::string::npos);  // every marker of the page filled
 }
 
 TEST(ReportJunit, OneTestcasePerRowAndGolden) {

@@ -13,6 +13,23 @@ namespace stencilref::validate::testing {
 inline const std::string kHostile =
     "</script><img src=x onerror=alert(1)> \"q\" 'a' & ]]> | new\nline";
 
+/// A row's images in `dir`, 640 × 480, with a diff map at ×10; the EXRs when `exrs`.
+inline RowImages images(const std::string& dir, bool exrs) {
+    RowImages i;
+    i.reference = dir + "reference.png";
+    i.test = dir + "test.png";
+    i.diff = dir + "diff.png";
+    i.classes = dir + "classes.png";
+    if (exrs) {
+        i.referenceExr = dir + "reference.exr";
+        i.testExr = dir + "test.exr";
+    }
+    i.width = 640;
+    i.height = 480;
+    i.diffScale = 10.0;
+    return i;
+}
+
 inline Row failingRow() {
     Row r;
     r.scene = "teapot";
@@ -25,13 +42,11 @@ inline Row failingRow() {
     r.verdict = "fail";
     r.reason = "4.21 % of pixels fail (budget 0.1 %): mirror_leak 9120, double_blend 3814";
     r.message = "unexpected classes: mirror_leak, double_blend";
-    r.classes = {{"edge", 212, false, false},
-                 {"mirror_leak", 9120, true, false},
-                 {"double_blend", 3814, true, false}};
+    r.classes = {{"edge", 212, false, false, PixelBox{3, 40, 630, 470}},
+                 {"mirror_leak", 9120, true, false, PixelBox{12, 200, 180, 330}},
+                 {"double_blend", 3814, true, false, PixelBox{402, 233, 402, 233}}};
     r.metrics = {3.82, 181.0, 402, 233, 17.6, 23.2, 96.0, 307200, 13640, 13146};
-    r.images = {"rows/teapot-0-naive/reference.png", "rows/teapot-0-naive/test.png",
-                "rows/teapot-0-naive/diff.png",      "rows/teapot-0-naive/classes.png",
-                "rows/teapot-0-naive/reference.exr", "rows/teapot-0-naive/test.exr"};
+    r.images = images("rows/teapot-0-naive/", true);
     r.commands = {"stencilref trace scenes/teapot.json --max-depth 1 -o ref.exr",
                   "stencilref raster scenes/teapot.json --variant naive -o test.exr",
                   "stencilref compare ref.exr test.exr --class-map classes.png"};
@@ -63,14 +78,9 @@ inline Row passingRow() {
     r.verdict = "pass";
     r.reason = "0.02 % of pixels fail, all edge (budget 0.1 %)";
     r.message.clear();
-    r.classes = {{"edge", 61, false, true}};
+    r.classes = {{"edge", 61, false, true, PixelBox{311, 120, 311, 120}}};
     r.metrics = {0.04, 12.0, 311, 120, 0.5, std::nullopt, 0.0, 307200, 61, 61};
-    r.images = {"rows/demo-0-stencil/reference.png",
-                "rows/demo-0-stencil/test.png",
-                "rows/demo-0-stencil/diff.png",
-                "rows/demo-0-stencil/classes.png",
-                "",
-                ""};
+    r.images = images("rows/demo-0-stencil/", false);
     r.seconds = 1.05;
     return r;
 }
