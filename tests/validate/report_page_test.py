@@ -77,7 +77,7 @@ def wait_images(driver):
     """Waits until every image of the detail view has loaded (or 5 s have passed)."""
     for _ in range(100):
         if js(driver, "return Array.from(document.querySelectorAll('#d-stage img'))"
-                      ".every(i => i.complete && i.naturalWidth > 0)"):
+                      ".every(i => i.complete && i.naturalWidth > 0 && i.dataset.full)"):
             return
         time.sleep(0.05)
 
@@ -96,12 +96,12 @@ def image_state(driver, index=0):
 def hostile_checks(driver, folder):
     driver.set_window_size(1440, 900)
     open_page(driver, folder)
-    order = js(driver, "return Array.from(document.querySelectorAll('#rows-body tr.row'))"
+    order = js(driver, "return Array.from(document.querySelectorAll('#rows-body .row'))"
                        ".map(t => t.className)")
     check("rows", len(order) == 3 and "s-fail" in order[0] and "s-error" in order[1]
           and "s-pass" in order[2], repr(order))
 
-    names = js(driver, "return Array.from(document.querySelectorAll('td.scene b'))"
+    names = js(driver, "return Array.from(document.querySelectorAll('#rows-body .scene b'))"
                        ".map(b => b.textContent)")
     injected = js(driver, "return document.querySelectorAll('img[src=\"x\"], [onerror]').length")
     check("hostile-text", injected == 0 and len(names) == 3
@@ -110,7 +110,7 @@ def hostile_checks(driver, folder):
     # The failing row's diff path ends in '"><script>alert(1)</script>.png': percent-encoded in
     # the URL, and the file loads.
     diff = js(driver, """
-        const img = document.querySelector('#rows-body tr.s-fail img.t-diff');
+        const img = document.querySelector('#rows-body .row.s-fail img.t-diff');
         return new Promise(done => {
           const report = () => done([img.getAttribute('src'), img.naturalWidth]);
           if (img.complete) report(); else { img.onload = report; img.onerror = report; }
@@ -118,13 +118,13 @@ def hostile_checks(driver, folder):
     check("image-urls", diff[0].endswith("%22%3E%3Cscript%3Ealert(1)%3C/script%3E.thumb.png")
           and diff[1] == 160, repr(diff))
 
-    error = js(driver, "return document.querySelector('#rows-body tr.s-error').textContent")
+    error = js(driver, "return document.querySelector('#rows-body .row.s-error').textContent")
     check("error-row", "error: the row could not be run" in error
           and "expected 3 positive numbers" in error and "0 of 0" not in error
           and "∞" not in error, error)
 
     def shown():
-        return js(driver, "return Array.from(document.querySelectorAll('#rows-body tr.row'))"
+        return js(driver, "return Array.from(document.querySelectorAll('#rows-body .row'))"
                           ".filter(t => !t.hidden).length")
 
     status = driver.find_element(By.ID, "f-status")
@@ -147,7 +147,7 @@ def hostile_checks(driver, folder):
     check("count-filter", errors == 1 and shown() == 3, "%d then %d" % (errors, shown()))
 
     # Open the failing row with a click; Back closes the detail view, Forward opens it again.
-    driver.find_element(By.CSS_SELECTOR, "#rows-body tr.s-fail td.scene").click()
+    driver.find_element(By.CSS_SELECTOR, "#rows-body .row.s-fail .scene").click()
     opened = wait_for(driver, "!document.getElementById('detail').hidden && location.hash")
     driver.back()
     closed = wait_for(driver, "document.getElementById('detail').hidden && location.hash === ''")
@@ -259,11 +259,11 @@ def hostile_checks(driver, folder):
 
     keys(driver, Keys.ESCAPE)
     closed = js(driver, "return document.getElementById('detail').hidden")
-    summary = driver.find_element(By.CSS_SELECTOR, "#rows-body tr.s-fail details.cmds summary")
+    summary = driver.find_element(By.CSS_SELECTOR, "#rows-body .row.s-fail details.cmds summary")
     js(driver, "arguments[0].focus()", summary)
     keys(driver, Keys.ENTER)
     state = js(driver, "return [document.getElementById('detail').hidden,"
-                       "document.querySelector('#rows-body tr.s-fail details.cmds').open]")
+                       "document.querySelector('#rows-body .row.s-fail details.cmds').open]")
     check("enter-on-cmds", closed and state == [True, True], repr([closed, state]))
 
 
@@ -271,14 +271,14 @@ def caught_checks(driver, folder):
     driver.set_window_size(1440, 900)
     open_page(driver, folder)
     help_ = js(driver, "return document.getElementById('help').textContent")
-    ids = js(driver, "return Array.from(document.querySelectorAll('#rows-body tr.row'))"
+    ids = js(driver, "return Array.from(document.querySelectorAll('#rows-body .row'))"
                      ".map(t => [t.dataset.i, t.textContent.indexOf('caught as expected') >= 0])")
     caught = [int(i) for i, c in ids if c]
     check("caught-rows", len(caught) == 30 and "30 caught as expected" in help_,
           "%d caught; %s" % (len(caught), help_))
     # Class chips in the class map's colours (docs/compare.md): mirror_leak is cyan, expected
     # here (dashed, ticked); edge, not expected, is yellow.
-    chips = js(driver, """return Array.from(document.querySelectorAll('#rows-body tr.caught')[0]
+    chips = js(driver, """return Array.from(document.querySelectorAll('#rows-body .row.caught')[0]
         .querySelectorAll('.chip')).map(c => [c.textContent, c.className,
                                               c.style.getPropertyValue('--c')])""")
     check("chips", chips == [["edge 212", "chip unexpected", "#ffff00"],
@@ -295,7 +295,7 @@ def caught_checks(driver, folder):
 
     js(driver, "window.scrollTo(0, 2000)")
     time.sleep(0.1)
-    head = js(driver, "return document.querySelector('#rows thead th').getBoundingClientRect().top")
+    head = js(driver, "return document.querySelector('#rows .rhead').getBoundingClientRect().top")
     check("sticky-header", js(driver, "return window.scrollY") > 1000 and abs(head) < 1,
           "header at %s" % head)
 
@@ -303,7 +303,7 @@ def caught_checks(driver, folder):
         driver.set_window_size(width, 900)
         time.sleep(0.2)
         sizes = js(driver, """const d = document.documentElement;
-            const cls = document.querySelector('#rows-body td.classes').getBoundingClientRect();
+            const cls = document.querySelector('#rows-body .classes').getBoundingClientRect();
             const th = document.querySelector('#rows-body img.t-classes').getBoundingClientRect();
             return [d.scrollWidth, d.clientWidth, cls.right, th.right];""")
         check(name, sizes[0] <= sizes[1] and sizes[2] <= sizes[1] and sizes[3] <= sizes[1],

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +11,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "core/image.h"
 
 #include "tests/validate/sample_report.h"
 #include "validate/report.h"
@@ -158,6 +161,54 @@ TEST(WriteReport, WritesTheFourFiles) {
     std::size_t files = 0;
     for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++files;
     EXPECT_EQ(files, 4u);  // no temporary left
+    fs::remove_all(dir);
+}
+
+TEST(ReportThumbnails, SmallCopiesKeepALoneFailingPixel) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("stencilref-thumbnails-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir / "rows" / "a");
+    writeImage(Image(640, 480, {0.25f, 0.25f, 0.25f}), dir / "rows/a/reference.png");
+    Image diff(640, 480, {0.0f, 0.0f, 0.0f});
+    for (std::size_t c = 0; c < 3; ++c) diff.at(c, 401, 233) = 1.0f;  // one failing pixel
+    writeImage(diff, dir / "rows/a/diff.png");
+    writeImage(Image(100, 50), dir / "rows/a/test.png");  // narrower than a thumbnail
+    writeImage(Image(640, 480), dir / "outside.png");
+
+    Report report;
+    Row row;
+    row.images.reference = "rows/a/reference.png";
+    row.images.diff = "rows/a/diff.png";
+    row.images.test = "rows/a/test.png";
+    row.images.classes = "rows/a/../../outside.png";  // with .., refused wherever it leads
+    report.rows = {row, row};
+    report.rows[1].images.reference = "rows/a/test.png";
+    addThumbnails(report, dir);
+
+    const RowImages& im = report.rows[0].images;
+    EXPECT_EQ(im.referenceThumb, "rows/a/reference.thumb.png");
+    EXPECT_EQ(im.diffThumb, "rows/a/diff.thumb.png");
+    EXPECT_EQ(im.testThumb, "");     // 100 px wide: the list shows the image itself
+    EXPECT_EQ(im.classesThumb, "");  // a path with ..: refused
+    EXPECT_FALSE(fs::exists(dir / "outside.thumb.png"));
+    EXPECT_EQ(im.width, 640);  // the first image's size
+    EXPECT_EQ(im.height, 480);
+    EXPECT_EQ(report.rows[1].images.width, 100);
+
+    const Image reference = readImage(dir / im.referenceThumb);
+    ASSERT_EQ(reference.width(), kThumbnailWidth);
+    EXPECT_EQ(reference.height(), 120);
+    EXPECT_NEAR(reference.at(0, 80, 60), 0.25f, 0.01f);  // a uniform image stays uniform
+    // Each thumbnail pixel is a 4 × 4 block: the lone pixel (401, 233) lights block (100, 58)
+    // whole, not at 1/16, and no other.
+    const Image small = readImage(dir / im.diffThumb);
+    float elsewhere = 0.0f;
+    for (int y = 0; y < small.height(); ++y)
+        for (int x = 0; x < small.width(); ++x)
+            if (x != 100 || y != 58) elsewhere = std::max(elsewhere, small.at(1, x, y));
+    EXPECT_FLOAT_EQ(small.at(1, 100, 58), 1.0f);
+    EXPECT_EQ(elsewhere, 0.0f);
     fs::remove_all(dir);
 }
 

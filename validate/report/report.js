@@ -202,17 +202,18 @@ function thumb(row, what) {
 const trs = [];
 function rowElement(i) {
     const row = rows[i], k = kind(row), m = row.metrics;
-    const tr = el('tr', {
+    const tr = el('div', {
+        role: 'row',
         'class': 'row s-' + row.status + (k === 'caught' ? ' caught' : ''),
         tabindex: '0',
         id: 'row-' + i
     });
     tr.dataset.i = String(i);
-    const status = el('td');
+    const status = el('div', {role: 'cell'});
     status.appendChild(el('span', {'class': 'badge s-' + row.status}, row.status));
     if (k === 'caught') status.appendChild(el('span', {'class': 'sub'}, 'caught'));
     tr.appendChild(status);
-    const scene = el('td', {'class': 'scene'});
+    const scene = el('div', {role: 'cell', 'class': 'scene'});
     scene.appendChild(el('b', null, row.scene));
     scene.appendChild(el('div', {'class': 'dim mono'}, row.sceneFile));
     scene.appendChild(
@@ -220,14 +221,14 @@ function rowElement(i) {
            'set ' + row.set + (row.variant && row.variant !== '-' ? ' · ' + row.variant : '') +
                ' · ' + row.reference));
     tr.appendChild(scene);
-    tr.appendChild(el('td', {'class': 'mono c-exp'}, row.expected));
-    const verdict = el('td', {'class': 'verdict'});
+    tr.appendChild(el('div', {role: 'cell', 'class': 'mono c-exp'}, row.expected));
+    const verdict = el('div', {role: 'cell', 'class': 'verdict'});
     verdictNodes(row, verdict);
     tr.appendChild(verdict);
-    const cls = el('td', {'class': 'classes'});
+    const cls = el('div', {role: 'cell', 'class': 'classes'});
     shownClasses(row).forEach((c) => cls.appendChild(chip(c)));
     tr.appendChild(cls);
-    const metrics = el('td', {'class': 'c-metrics'});
+    const metrics = el('div', {role: 'cell', 'class': 'c-metrics'});
     if (k !== 'error' || row.verdict) {
         const d = el('div', {'class': 'metrics mono'});
         d.appendChild(
@@ -244,7 +245,7 @@ function rowElement(i) {
     } else
         metrics.appendChild(el('span', {'class': 'dim'}, '–'));
     tr.appendChild(metrics);
-    const thumbs = el('td', {'class': 'c-thumbs'});
+    const thumbs = el('div', {role: 'cell', 'class': 'c-thumbs'});
     const t = el('div', {'class': 'thumbs'});
     if (row.images.reference || row.images.test) {
         ['reference', 'test', 'diff', 'classes'].forEach((w) => t.appendChild(thumb(row, w)));
@@ -252,7 +253,7 @@ function rowElement(i) {
         t.appendChild(el('span', {'class': 'dim'}, 'no images'));
     thumbs.appendChild(t);
     tr.appendChild(thumbs);
-    const cmds = el('td', {'class': 'c-cmds'});
+    const cmds = el('div', {role: 'cell', 'class': 'c-cmds'});
     if (row.commands.length) {
         const d = el('details', {'class': 'cmds'});
         d.appendChild(el('summary', null, plural(row.commands.length, 'cmd')));
@@ -260,7 +261,7 @@ function rowElement(i) {
         cmds.appendChild(d);
     }
     tr.appendChild(cmds);
-    tr.appendChild(el('td', {'class': 'num mono c-s'}, fixed(row.seconds, 2)));
+    tr.appendChild(el('div', {role: 'cell', 'class': 'num mono c-s'}, fixed(row.seconds, 2)));
     return tr;
 }
 function renderList() {
@@ -441,16 +442,17 @@ function buildStage() {
         const box = el('div', {'class': 'view'});
         const imgs = layers.map((layer) => {
             if (!layer[1]) return null;
-            const img = el('img', {src: url(layer[1]), alt: layer[0], draggable: 'false'});
+            const img = el('img', {alt: layer[0], draggable: 'false'});
             img.dataset.what = layer[0];
             if (layer[0] === 'diff') img.style.filter = 'brightness(' + gainFactor() + ')';
             img.addEventListener('load', () => {
-                if (!view.w && img.naturalWidth) {
+                if (!view.w && img.naturalWidth && img.dataset.full) {
                     view.w = img.naturalWidth;
                     view.h = img.naturalHeight;
                     layout();
                 }
             });
+            showFull(img, layer[1], (im.thumbnails || {})[layer[0]]);
             return img;
         });
         let clip = null;
@@ -487,6 +489,40 @@ function buildStage() {
         stopFlicker();
     updateLayers();
     updateTools();
+}
+
+/// Full images decoded while this row is open (by URL), and their loaders.
+const decoded = new Set();
+let loaders = [];
+/// Shows `full` in `img`: at once when it was decoded already; else the thumbnail (decoded for
+/// the list already) scaled up until the full image is decoded, so that the view opens without
+/// waiting for a 4K decode.
+function showFull(img, full, small) {
+    const src = url(full);
+    const done = () => {
+        img.src = src;
+        img.dataset.full = '1';
+    };
+    if (!small || decoded.has(src)) {
+        done();
+        return;
+    }
+    img.src = url(small);
+    const loader = new Image();
+    loaders.push(loader);
+    loader.src = src;
+    loader.decode().then(() => {
+        decoded.add(src);
+        if (img.isConnected) done();
+    }, done);
+}
+/// Lets the browser drop the decoded pixels of a row's images once its view is left.
+function releaseImages() {
+    loaders.forEach((l) => l.removeAttribute('src'));
+    loaders = [];
+    decoded.clear();
+    Array.prototype.forEach.call(
+        document.querySelectorAll('#d-stage img'), (img) => img.removeAttribute('src'));
 }
 
 /// Sizes the panes for the stage and the scale. At fit, the scale is the largest that shows
@@ -757,7 +793,7 @@ function drawLoupe(e) {
     }
     const pane = view.panes.find((p) => p.box === view.pointer.box);
     const img = pane && pane.imgs.filter((x) => x && x.style.visibility !== 'hidden').pop();
-    if (!img || !img.complete) return;
+    if (!img || !img.complete || !img.dataset.full) return;
     if (!loupe) {
         loupe = el('canvas', {'class': 'loupe', width: '192', height: '192'});
         document.body.appendChild(loupe);
@@ -851,6 +887,7 @@ function renderStatic() {
 function showDetail(i) {
     if (!(i >= 0 && i < rows.length)) return;
     const wasOpen = isOpen();
+    if (wasOpen && view.i !== i) releaseImages();
     view.i = i;
     view.showTest = false;
     view.w = 0;
@@ -873,6 +910,7 @@ function hideDetail() {
     $('detail').hidden = true;
     $('page').inert = false;
     document.body.classList.remove('modal');
+    releaseImages();
     clear($('d-stage'));
     view.panes = [];
     const tr = trs[view.i];
@@ -1190,7 +1228,7 @@ document.addEventListener('click', (e) => {
         return;
     }
     if (t.closest('details.cmds') || t.closest('a')) return;
-    const tr = t.closest('tr.row');
+    const tr = t.closest('.row');
     if (tr) openDetail(Number(tr.dataset.i));
 });
 $('d-close').addEventListener('click', closeDetail);
