@@ -161,23 +161,21 @@ const visible = () => Array.from(document.querySelectorAll('#rows-body img')).fi
   else setTimeout(poll, 5);
 })();"""
 
-# The time until the detail view is drawn with every image (the thumbnails, scaled up, where the
-# full image is still being decoded), and until every full image is decoded and drawn.
+# The time until the detail view is first drawn (two frames after the hash changes: the
+# thumbnails, scaled up, stand in for full images still being decoded), and until every full
+# image is decoded and drawn.
 DETAIL_OPEN = """
 const done = arguments[arguments.length - 1];
 const t0 = performance.now();
 let shown = 0;
 location.hash = 'row=' + arguments[0];
-const ready = (full) => {
+const ready = () => {
   const imgs = Array.from(document.querySelectorAll('#d-stage img'));
-  return imgs.length && imgs.every(i => i.complete && i.naturalWidth && (!full || i.dataset.full));
+  return imgs.length && imgs.every(i => i.complete && i.naturalWidth && i.dataset.full);
 };
+requestAnimationFrame(() => requestAnimationFrame(() => { shown = performance.now() - t0; }));
 (function poll() {
-  if (!shown && ready(false)) {
-    const t = performance.now();
-    requestAnimationFrame(() => { shown = performance.now() - t0; });
-  }
-  if (shown && ready(true))
+  if (shown && ready())
     requestAnimationFrame(() => requestAnimationFrame(() => done([shown, performance.now() - t0])));
   else setTimeout(poll, 2);
 })();"""

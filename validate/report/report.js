@@ -446,7 +446,7 @@ function buildStage() {
             img.dataset.what = layer[0];
             if (layer[0] === 'diff') img.style.filter = 'brightness(' + gainFactor() + ')';
             img.addEventListener('load', () => {
-                if (!view.w && img.naturalWidth && img.dataset.full) {
+                if (!view.w && img.naturalWidth) {
                     view.w = img.naturalWidth;
                     view.h = img.naturalHeight;
                     layout();
@@ -491,36 +491,20 @@ function buildStage() {
     updateTools();
 }
 
-/// Full images decoded while this row is open (by URL), and their loaders.
-const decoded = new Set();
-let loaders = [];
-/// Shows `full` in `img`: at once when it was decoded already; else the thumbnail (decoded for
-/// the list already) scaled up until the full image is decoded, so that the view opens without
-/// waiting for a 4K decode.
+/// Shows `full` in `img`, with the row's thumbnail (decoded for the list already) scaled up as
+/// its background until the full image is decoded, so that the view opens without waiting for
+/// a 4K decode, and each image is decoded once.
 function showFull(img, full, small) {
-    const src = url(full);
-    const done = () => {
-        img.src = src;
+    img.addEventListener('load', () => {
+        img.style.backgroundImage = '';
         img.dataset.full = '1';
-    };
-    if (!small || decoded.has(src)) {
-        done();
-        return;
-    }
-    img.src = url(small);
-    const loader = new Image();
-    loaders.push(loader);
-    loader.src = src;
-    loader.decode().then(() => {
-        decoded.add(src);
-        if (img.isConnected) done();
-    }, done);
+    }, {once: true});
+    if (small) img.style.backgroundImage = 'url("' + url(small) + '")';
+    img.decoding = 'async';
+    img.src = url(full);
 }
 /// Lets the browser drop the decoded pixels of a row's images once its view is left.
 function releaseImages() {
-    loaders.forEach((l) => l.removeAttribute('src'));
-    loaders = [];
-    decoded.clear();
     Array.prototype.forEach.call(
         document.querySelectorAll('#d-stage img'), (img) => img.removeAttribute('src'));
 }
@@ -618,10 +602,13 @@ function drawMarks(p) {
         marks.appendChild(m);
     };
     if (view.boxes) {
-        regions(row).forEach(
-            (c) =>
-                put(c.box.x0, c.box.y0, c.box.x1, c.box.y1, colours[c.name] || '#888', 'region',
-                    c.name));
+        // The classes that matter to the verdict: expected, or failing it (not tolerated edges).
+        regions(row)
+            .filter((c) => c.expected || c.fails)
+            .forEach(
+                (c) =>
+                    put(c.box.x0, c.box.y0, c.box.x1, c.box.y1, colours[c.name] || '#888', 'region',
+                        c.name));
     }
     if (view.worst)
         put(row.metrics.maxX, row.metrics.maxY, row.metrics.maxX, row.metrics.maxY, '#fff', 'worst',
