@@ -171,7 +171,7 @@ let shown = 0;
 location.hash = 'row=' + arguments[0];
 const ready = () => {
   const imgs = Array.from(document.querySelectorAll('#d-stage img'));
-  return imgs.length && imgs.every(i => i.complete && i.naturalWidth && i.dataset.full);
+  return imgs.length && imgs.every(i => i.complete && i.naturalWidth && i.dataset.ready);
 };
 requestAnimationFrame(() => requestAnimationFrame(() => { shown = performance.now() - t0; }));
 (function poll() {
@@ -226,7 +226,8 @@ def bench_4k(folder, stencilref):
     print("  detail view drawn (thumbnails where the full image is not decoded yet): %s ms; "
           "median %.0f ms" % (", ".join("%.0f" % t[0] for t in opens),
                              statistics.median(t[0] for t in opens)))
-    print("  detail view with all 4 full images decoded and drawn: %s ms; median %.0f ms" %
+    print("  detail view with its 4 images decoded and drawn (1280-px previews at fit): %s ms; "
+          "median %.0f ms" %
           (", ".join("%.0f" % t[1] for t in opens), statistics.median(t[1] for t in opens)))
     print("  renderer memory: %.0f MB with the list; %s MB with each detail view open; "
           "%.0f MB after closing the last" % (list_mb, ", ".join("%.0f" % m for m in mbs), after))

@@ -69,6 +69,9 @@ struct RowImages {
     /// Small copies of reference, test, diff and classes for the page's list (writeReport makes
     /// them; kThumbnailWidth wide), in that order; empty when not made.
     std::string referenceThumb, testThumb, diffThumb, classesThumb;
+    /// Mid-size copies for the detail view at fit (kPreviewWidth wide, made the same way), so
+    /// that a 4K row's view decodes full images only when zoomed in; empty when not made.
+    std::string referencePreview, testPreview, diffPreview, classesPreview;
     int width = 0, height = 0;  ///< the PNGs' size in pixels (0: unknown)
     double diffScale = 0.0;     ///< the diff map's |reference − test| scale (0: no diff map)
 
@@ -78,6 +81,8 @@ struct RowImages {
 /// The width of the row thumbnails in pixels (their height keeps the aspect ratio). Thumbnails
 /// are made only of images wider than this.
 inline constexpr int kThumbnailWidth = 160;
+/// The width of the detail view's previews in pixels; made only of images wider than this.
+inline constexpr int kPreviewWidth = 1280;
 
 /// One scene × expectation set × variant.
 struct Row {
@@ -164,7 +169,8 @@ struct Report {
 void writeReport(const Report& report, const std::filesystem::path& dir);
 
 /// Writes a thumbnail beside each of the rows' PNGs that exists under `dir` (`X.png` gets
-/// `X.thumb.png`, kThumbnailWidth wide) and records it, and the images' size read from the files,
+/// `X.thumb.png`, kThumbnailWidth wide, and `X.preview.png`, kPreviewWidth wide, when wider)
+/// and records them, and the images' size read from the files,
 /// in the rows. The
 /// reference and test are averaged; the diff and class maps keep each block's brightest pixel,
 /// so that a few failing pixels still show. A PNG that cannot be read gets no thumbnail.

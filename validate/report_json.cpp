@@ -70,6 +70,11 @@ void to_json(json& j, const RowImages& i) {
            {"test", nullIfEmpty(i.testThumb)},
            {"diff", nullIfEmpty(i.diffThumb)},
            {"classes", nullIfEmpty(i.classesThumb)}}},
+         {"previews",
+          {{"reference", nullIfEmpty(i.referencePreview)},
+           {"test", nullIfEmpty(i.testPreview)},
+           {"diff", nullIfEmpty(i.diffPreview)},
+           {"classes", nullIfEmpty(i.classesPreview)}}},
          {"width", i.width},
          {"height", i.height},
          {"diffScale", i.diffScale}};
@@ -260,6 +265,13 @@ RowImages readImages(const Node& n) {
         i.testThumb = t["test"].textOrNull();
         i.diffThumb = t["diff"].textOrNull();
         i.classesThumb = t["classes"].textOrNull();
+    }
+    if (n.has("previews")) {
+        const Node p = n["previews"];
+        i.referencePreview = p["reference"].textOrNull();
+        i.testPreview = p["test"].textOrNull();
+        i.diffPreview = p["diff"].textOrNull();
+        i.classesPreview = p["classes"].textOrNull();
     }
     if (n.has("width")) i.width = n["width"].integer();
     if (n.has("height")) i.height = n["height"].integer();

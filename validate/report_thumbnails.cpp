@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <map>
 #include <system_error>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/image.h"
@@ -52,13 +53,13 @@ Image shrink(const Image& image, int width, Reduce reduce) {
     return out;
 }
 
-/// `X.png` → `X.thumb.png` (the path as the report writes it, relative, with `/`).
-std::string thumbName(const std::string& png) {
+/// `X.png` → `X<suffix>` (the path as the report writes it, relative, with `/`).
+std::string smallName(const std::string& png, const char* suffix) {
     const std::string ext = ".png";
     const std::string stem = png.size() > ext.size() && png.ends_with(ext)
                                  ? png.substr(0, png.size() - ext.size())
                                  : png;
-    return stem + ".thumb.png";
+    return stem + suffix;
 }
 
 /// A PNG path that stays inside the report folder: relative, without `..` (report.json may come
@@ -72,7 +73,7 @@ bool inside(const std::string& png) {
 }
 
 struct Made {
-    std::string thumb;  ///< empty: none
+    std::string thumb, preview;  ///< empty: none
     int width = 0, height = 0;
 };
 
@@ -92,9 +93,13 @@ public:
                 made.width = header.width;
                 made.height = header.height;
                 if (header.width > kThumbnailWidth) {
-                    const std::string thumb = thumbName(png);
-                    writeImage(shrink(readImage(source), kThumbnailWidth, reduce), m_dir / thumb);
-                    made.thumb = thumb;
+                    const Image image = readImage(source);
+                    made.thumb = smallName(png, ".thumb.png");
+                    writeImage(shrink(image, kThumbnailWidth, reduce), m_dir / made.thumb);
+                    if (header.width > kPreviewWidth) {
+                        made.preview = smallName(png, ".preview.png");
+                        writeImage(shrink(image, kPreviewWidth, reduce), m_dir / made.preview);
+                    }
                 }
             } catch (const Error&) {
                 made = {};  // an unreadable image: the page shows what it can
@@ -115,17 +120,18 @@ void addThumbnails(Report& report, const fs::path& dir) {
     Thumbnailer thumbnailer(dir);
     for (Row& row : report.rows) {
         RowImages& im = row.images;
-        const std::pair<const std::string*, std::string*> images[] = {
-            {&im.reference, &im.referenceThumb},
-            {&im.test, &im.testThumb},
-            {&im.diff, &im.diffThumb},
-            {&im.classes, &im.classesThumb},
+        const std::tuple<const std::string*, std::string*, std::string*> images[] = {
+            {&im.reference, &im.referenceThumb, &im.referencePreview},
+            {&im.test, &im.testThumb, &im.testPreview},
+            {&im.diff, &im.diffThumb, &im.diffPreview},
+            {&im.classes, &im.classesThumb, &im.classesPreview},
         };
         bool sized = false;  // the size is the first image's that could be read
-        for (const auto& [png, thumb] : images) {
+        for (const auto& [png, thumb, preview] : images) {
             const bool map = png == &im.diff || png == &im.classes;
             const Made made = thumbnailer.make(*png, map ? Reduce::Brightest : Reduce::Average);
             if (!made.thumb.empty()) *thumb = made.thumb;
+            if (!made.preview.empty()) *preview = made.preview;
             if (!sized && made.width > 0) {
                 im.width = made.width;
                 im.height = made.height;

@@ -184,6 +184,8 @@ TEST(ReportThumbnails, SmallCopiesKeepALoneFailingPixel) {
     row.images.classes = "rows/a/../../outside.png";  // with .., refused wherever it leads
     report.rows = {row, row};
     report.rows[1].images.reference = "rows/a/test.png";
+    writeImage(Image(1400, 70), dir / "rows/a/wide.png");  // wider than a preview
+    report.rows[1].images.diff = "rows/a/wide.png";
     addThumbnails(report, dir);
 
     const RowImages& im = report.rows[0].images;
@@ -195,6 +197,10 @@ TEST(ReportThumbnails, SmallCopiesKeepALoneFailingPixel) {
     EXPECT_EQ(im.width, 640);  // the first image's size
     EXPECT_EQ(im.height, 480);
     EXPECT_EQ(report.rows[1].images.width, 100);
+    EXPECT_EQ(im.diffPreview, "");  // 640 px: the image itself serves the detail view
+    EXPECT_EQ(report.rows[1].images.diffPreview, "rows/a/wide.preview.png");
+    EXPECT_EQ(readImageHeader(dir / "rows/a/wide.preview.png").width, kPreviewWidth);
+    EXPECT_EQ(readImageHeader(dir / "rows/a/wide.preview.png").height, 64);
 
     const Image reference = readImage(dir / im.referenceThumb);
     ASSERT_EQ(reference.width(), kThumbnailWidth);

@@ -452,7 +452,8 @@ function buildStage() {
                     layout();
                 }
             });
-            showFull(img, layer[1], (im.thumbnails || {})[layer[0]]);
+            showImage(
+                img, layer[1], (im.previews || {})[layer[0]], (im.thumbnails || {})[layer[0]]);
             return img;
         });
         let clip = null;
@@ -491,17 +492,36 @@ function buildStage() {
     updateTools();
 }
 
-/// Shows `full` in `img`, with the row's thumbnail (decoded for the list already) scaled up as
-/// its background until the full image is decoded, so that the view opens without waiting for
-/// a 4K decode, and each image is decoded once.
-function showFull(img, full, small) {
-    img.addEventListener('load', () => {
-        img.style.backgroundImage = '';
-        img.dataset.full = '1';
-    }, {once: true});
+/// Shows a row image in `img`: its preview when it has one (a 4K image at fit needs no more),
+/// else the full image; the thumbnail (decoded for the list already), scaled up, is the
+/// background until then, so that the view opens without waiting for a decode. `data-ready` is
+/// set once the source shown is decoded, `data-full` once that is the full image.
+function showImage(img, full, preview, small) {
+    img.dataset.fullSrc = url(full);
+    if (preview) img.dataset.previewSrc = url(preview);
     if (small) img.style.backgroundImage = 'url("' + url(small) + '")';
     img.decoding = 'async';
-    img.src = url(full);
+    setSource(img, preview ? img.dataset.previewSrc : img.dataset.fullSrc);
+}
+function setSource(img, src) {
+    img.dataset.ready = '';
+    img.dataset.full = '';
+    img.addEventListener('load', () => {
+        img.style.backgroundImage = '';
+        img.dataset.ready = '1';
+        if (src === img.dataset.fullSrc) img.dataset.full = '1';
+    }, {once: true});
+    img.src = src;
+}
+/// Zoomed past the preview's own pixels, an image switches to the full one (the preview stays
+/// as the background until it is decoded).
+function sharpen(img, shownWidth) {
+    if (!img.dataset.previewSrc || img.dataset.full ||
+        img.getAttribute('src') === img.dataset.fullSrc)
+        return;
+    if (!img.naturalWidth || shownWidth <= img.naturalWidth) return;
+    img.style.backgroundImage = 'url("' + img.dataset.previewSrc + '")';
+    setSource(img, img.dataset.fullSrc);
 }
 /// Lets the browser drop the decoded pixels of a row's images once its view is left.
 function releaseImages() {
@@ -573,6 +593,7 @@ function applyTransform() {
             img.style.width = (w * s) + 'px';
             img.style.height = (h * s) + 'px';
             img.classList.toggle('smooth', s < 1);
+            sharpen(img, w * s * (window.devicePixelRatio || 1));
         });
         if (p.clip) p.clip.style.width = view.mix + '%';
         const line = p.box.querySelector('.swipe-line');
@@ -780,7 +801,7 @@ function drawLoupe(e) {
     }
     const pane = view.panes.find((p) => p.box === view.pointer.box);
     const img = pane && pane.imgs.filter((x) => x && x.style.visibility !== 'hidden').pop();
-    if (!img || !img.complete || !img.dataset.full) return;
+    if (!img || !img.complete || !img.naturalWidth) return;
     if (!loupe) {
         loupe = el('canvas', {'class': 'loupe', width: '192', height: '192'});
         document.body.appendChild(loupe);
@@ -790,7 +811,8 @@ function drawLoupe(e) {
     ctx.imageSmoothingEnabled = false;
     ctx.fillStyle = '#000';
     ctx.fillRect(0, 0, 192, 192);
-    ctx.drawImage(img, p[0] - n / 2, p[1] - n / 2, n, n, 0, 0, 192, 192);
+    const k2 = img.naturalWidth / (view.w || img.naturalWidth);  // a preview's pixels per pixel
+    ctx.drawImage(img, (p[0] - n / 2) * k2, (p[1] - n / 2) * k2, n * k2, n * k2, 0, 0, 192, 192);
     ctx.strokeStyle = '#58a6ff';
     ctx.strokeRect(k * n / 2, k * n / 2, k, k);
     loupe.style.left = Math.min(window.innerWidth - 200, e.clientX + 24) + 'px';
