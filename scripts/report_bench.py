@@ -248,8 +248,16 @@ def bench_1000(folder, stencilref):
         for text in ("scene-05", "scene-0999", "", "scene-1", ""):
             filters.append(driver.execute_async_script(FILTER, text))
         mb = renderer_mb()
+        # What this machine scrolls at all: 1000 rows of plain text, as tall as the report's.
+        with open(os.path.join(folder, "baseline.html"), "w") as f:
+            f.write("<!DOCTYPE html><body style='margin:0;font:13px sans-serif'>" + "".join(
+                "<div style='height:88px;border-bottom:1px solid #ccc'>row %d</div>" % i
+                for i in range(1000)) + "</body>")
+        driver.get("file://%s/baseline.html" % folder)
+        plain = driver.execute_async_script(SCROLL)
     finally:
         driver.quit()
+    plain_fps = 1000.0 * (len(plain) - 1) / (plain[-1] - plain[0])
     print("1000 rows (640 x 480; page by merge in %.1f s)" % made)
     print("  page built (domComplete): %.0f ms" % built)
     print("  scroll: %d frames in %.2f s = %.1f fps; frame interval median %.1f ms, "
@@ -257,6 +265,7 @@ def bench_1000(folder, stencilref):
           (len(gaps), (times[-1] - times[0]) / 1000.0,
            1000.0 * len(gaps) / (times[-1] - times[0]), statistics.median(gaps),
            sorted(gaps)[int(0.95 * (len(gaps) - 1))], max(gaps)))
+    print("  scroll, 1000 rows of plain text on the same machine: %.1f fps" % plain_fps)
     print("  filter (input to next frame): %s ms" % ", ".join("%.0f" % t for t in filters))
     print("  renderer memory: %.0f MB" % mb)
 
