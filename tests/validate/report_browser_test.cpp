@@ -71,7 +71,7 @@ Report caughtReport() {
         Row row = testing::failingRow();
         row.scene = "scene-" + std::to_string(100 + k);
         row.sceneFile = "scenes/" + row.scene + ".json";
-        row.images = testing::images("rows/shared/", true);
+        row.images = testing::images("rows/common/", true);
         row.status = RowStatus::Pass;
         if (k % 4 == 3) {
             row.expected = "pass";

@@ -301,6 +301,7 @@ def caught_checks(driver, folder):
 
     for width, name in ((1280, "layout-1280"), (800, "layout-800")):
         driver.set_window_size(width, 900)
+        wait_for(driver, "window.innerWidth === %d" % width)
         time.sleep(0.2)
         sizes = js(driver, """const d = document.documentElement;
             const cls = document.querySelector('#rows-body .classes').getBoundingClientRect();
@@ -318,7 +319,8 @@ def caught_checks(driver, folder):
     check("detail-1440", panes == [True] * 4, repr(panes))
 
     driver.set_window_size(2560, 1440)
-    time.sleep(0.3)
+    wait_for(driver, "window.innerWidth === 2560 && document.querySelector('#d-stage .view')"
+                     ".getBoundingClientRect().width > 640")
     s = image_state(driver)
     check("detail-2560", s["scale"] >= 1 and s["scale"] == int(s["scale"])
           and s["width"] == WIDTH * s["scale"], repr(s))
