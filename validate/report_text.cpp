@@ -85,17 +85,6 @@ const char* markupEntity(char c, const char* apostrophe) {
 
 }  // namespace
 
-std::string htmlEscape(std::string_view text) {
-    std::string out;
-    for (const char c : validUtf8(text)) {
-        if (const char* entity = markupEntity(c, "&#39;"))
-            out += entity;
-        else
-            out += c;
-    }
-    return out;
-}
-
 std::string xmlEscape(std::string_view text, bool attribute) {
     std::string out;
     for (const char c : validUtf8(text)) {
@@ -163,18 +152,6 @@ std::string scriptSafeJson(std::string_view json) {
             out += "\\u2029", i += 2;
         else
             out += c;
-    }
-    return out;
-}
-
-std::string relativeUrl(std::string_view path) {
-    std::string out;
-    for (const char c : path) {
-        const auto u = std::uint8_t(c);
-        const bool unreserved = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-                                (c >= '0' && c <= '9') || c == '-' || c == '.' || c == '_' ||
-                                c == '~' || c == '/';
-        out += unreserved ? std::string(1, c) : fmt::format("%{:02X}", u);
     }
     return out;
 }

@@ -1,5 +1,5 @@
 #pragma once
-/// Text helpers shared by the report writers (validate/report_*.cpp): escaping for HTML, XML,
+/// Text helpers shared by the report writers (validate/report_*.cpp): escaping for XML,
 /// Markdown and JSON embedded in a script, and the order the rows are shown in.
 
 #include <string>
@@ -12,8 +12,6 @@ namespace stencilref::validate::detail {
 
 /// `text` with every invalid UTF-8 sequence replaced by U+FFFD.
 std::string validUtf8(std::string_view text);
-/// Escapes `& < > " '` for HTML text and quoted attribute values (after validUtf8).
-std::string htmlEscape(std::string_view text);
 /// Escapes `& < > " '` for XML 1.0 text and attributes; control characters that XML 1.0 cannot
 /// hold become U+FFFD; in attributes, newlines and tabs become character references.
 std::string xmlEscape(std::string_view text, bool attribute = false);
@@ -21,8 +19,6 @@ std::string xmlEscape(std::string_view text, bool attribute = false);
 std::string markdownCell(std::string_view text);
 /// JSON text safe inside <script>: `< > &` and U+2028/U+2029 as \u escapes.
 std::string scriptSafeJson(std::string_view json);
-/// A relative file path as a URL: every byte but unreserved characters and `/` percent-encoded.
-std::string relativeUrl(std::string_view path);
 
 /// Row indices in display order: errors, then failures, then passes; stable otherwise.
 std::vector<std::size_t> displayOrder(const std::vector<Row>& rows);
