@@ -21,6 +21,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
+find_package(PNG REQUIRED)
 # Debian 12's OpenImageIO config names /usr/include/opencv4 (from its OpenCV plugin) although
 # libopenimageio-dev does not depend on OpenCV; keep only the include folders that exist.
 get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
@@ -31,6 +32,13 @@ foreach(_dir IN LISTS _oiio_includes)
     endif()
 endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
+# OpenImageIO's headers alone, for its inline SIMD and colour functions. Only the OpenImageIO
+# plugin (core/) links the library itself, so that no other command loads it
+# (docs/architecture.md).
+add_library(stencilref_oiio_headers INTERFACE)
+target_include_directories(stencilref_oiio_headers INTERFACE "${_oiio_existing}")
+target_link_libraries(stencilref_oiio_headers INTERFACE Imath::Imath)
+add_library(stencilref::oiio_headers ALIAS stencilref_oiio_headers)
 find_package(embree 3 CONFIG REQUIRED)
 find_package(TBB CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -9,7 +9,8 @@ set(STENCILREF_TEST_OUTPUT_DIR "${PROJECT_BINARY_DIR}/test-output")
 # `<module>_test`; TIMEOUT applies to each of its tests.
 function(stencilref_add_test module)
     cmake_parse_arguments(PARSE_ARGV 1 arg "" "TIMEOUT" "")
-    set(properties LABELS ${module})
+    # The tests run from tests/<module>/: they find the OpenImageIO plugin by its variable.
+    set(properties LABELS ${module} ENVIRONMENT STENCILREF_PLUGIN_DIR=${STENCILREF_PLUGIN_BUILD_DIR})
     if(arg_TIMEOUT)
         list(APPEND properties TIMEOUT ${arg_TIMEOUT})
     endif()

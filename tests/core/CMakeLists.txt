@@ -1,6 +1,7 @@
 stencilref_add_test(core
     aov_test.cpp
     atomic_file_test.cpp
+    image_backends_test.cpp
     image_test.cpp
     suggest_test.cpp
 )
