@@ -1,22 +1,21 @@
 // The advisory perceptual metric: Hector Yee's, as OpenImageIO implements it. It is reported,
 // never part of the verdict. OpenImageIO wants interleaved pixels, so the colour is copied into
-// two RGB buffers first (timed apart in the bench for that reason).
+// two RGB buffers first (timed apart in the bench for that reason); the metric runs in the
+// OpenImageIO plugin (core/detail/oiio_plugin.h), loaded only when it is asked for.
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
+#include <algorithm>
+#include <vector>
 
 #include "compare/detail/pixels.h"
+#include "core/detail/oiio_plugin.h"
 #include "core/error.h"
 
 namespace stencilref::compare::detail {
 
 namespace {
 
-OIIO::ImageBuf interleavedRgb(const Image& image, int threads) {
-    OIIO::ImageSpec spec(image.width(), image.height(), 3, OIIO::TypeDesc::FLOAT);
-    OIIO::ImageBuf buffer(spec);
-    float* pixels = static_cast<float*>(buffer.localpixels());
-    STENCILREF_CHECK(pixels != nullptr);
+std::vector<float> interleavedRgb(const Image& image, int threads) {
+    std::vector<float> pixels(3 * image.pixelCount());
     const std::size_t width = std::size_t(image.width());
     forEachRow(image.height(), threads, [&](int y) {
         for (std::size_t c = 0; c < 3; ++c) {
@@ -25,22 +24,22 @@ OIIO::ImageBuf interleavedRgb(const Image& image, int threads) {
                 pixels[3 * i + c] = plane[i];
         }
     });
-    return buffer;
+    return pixels;
 }
 
 }  // namespace
 
 PerceptualResult measurePerceptual(const Image& reference, const Image& test, int threads) {
-    const OIIO::ImageBuf a = interleavedRgb(reference, threads);
-    const OIIO::ImageBuf b = interleavedRgb(test, threads);
-    OIIO::ImageBufAlgo::CompareResults yee;
-    const int failed =
-        OIIO::ImageBufAlgo::compare_Yee(a, b, yee, 100.0f, 45.0f, OIIO::ROI(), threads);
+    const stencilref::detail::OiioPlugin& oiio = stencilref::detail::oiioPlugin();
+    const std::vector<float> a = interleavedRgb(reference, threads);
+    const std::vector<float> b = interleavedRgb(test, threads);
+    const stencilref::detail::YeeResult yee =
+        oiio.compareYee(a.data(), b.data(), reference.width(), reference.height(), threads);
     PerceptualResult r;
-    r.pixelsFailed = std::size_t(std::max(0, failed));
-    r.maxError = yee.maxerror;
-    r.x = yee.maxx;
-    r.y = yee.maxy;
+    r.pixelsFailed = std::size_t(std::max(0, yee.failed));
+    r.maxError = yee.maxError;
+    r.x = yee.x;
+    r.y = yee.y;
     return r;
 }
 
