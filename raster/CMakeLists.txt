@@ -20,7 +20,9 @@ add_library(stencilref_raster
     bench.cpp
     depth_stencil.cpp
     gl_context.cpp
+    gl_forwarders.cpp
     gpu_scene.cpp
+    osmesa_library.cpp
     pass_dump.cpp
     passes.cpp
     protections.cpp
@@ -31,6 +33,10 @@ add_library(stencilref_raster
 )
 add_library(stencilref::raster ALIAS stencilref_raster)
 target_include_directories(stencilref_raster PRIVATE ${STENCILREF_RASTER_GENERATED})
+# OSMesa's headers only: the library is loaded when the first context is made
+# (raster/detail/osmesa_library.h), so no executable links it and only rendering pays for it.
+target_include_directories(stencilref_raster
+    PUBLIC $<TARGET_PROPERTY:PkgConfig::OSMESA,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(stencilref_raster
-    PUBLIC stencilref::scenes stencilref::core PkgConfig::OSMESA
-    PRIVATE stencilref::warnings)
+    PUBLIC stencilref::scenes stencilref::core
+    PRIVATE ${CMAKE_DL_LIBS} stencilref::warnings)

@@ -2,8 +2,9 @@
 /// The small RAII owners around OSMesa and GL used by the rasterizer (and its tests).
 ///
 /// GL entry points: libOSMesa.so exports every GL function of the core profile directly, so we
-/// compile against the prototypes of <GL/glext.h> (GL_GLEXT_PROTOTYPES) and link libOSMesa;
-/// no loader and no OSMesaGetProcAddress. The context is OpenGL 3.3 core (the most softpipe
+/// compile against the prototypes of <GL/glext.h> (GL_GLEXT_PROTOTYPES). Nothing links
+/// libOSMesa: raster/gl_forwarders.cpp defines each function called, forwarding to the
+/// library's own, which is loaded on the first call (raster/detail/osmesa_library.h). The context is OpenGL 3.3 core (the most softpipe
 /// offers) and renders into our own framebuffer objects, never OSMesa's 8-bit buffer.
 
 #ifndef GL_GLEXT_PROTOTYPES
