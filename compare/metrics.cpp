@@ -13,6 +13,7 @@
 
 #include "compare/detail/metrics.h"
 #include "core/error.h"
+#include "core/threads.h"
 
 namespace stencilref::compare::detail {
 
@@ -341,7 +342,10 @@ void fillPercentiles(Metrics& metrics, const MetricsPass& pass, int threads) {
     constexpr std::size_t kHigh = (0x7f800000u >> 16) + 1;  // up to +inf
     const auto bitsOf = [](float e) { return std::bit_cast<std::uint32_t>(e); };
     const std::vector<std::vector<float>>& rows = pass.nonzeroErrors;
-    const int chunks = int(std::min<std::size_t>(64, std::max<std::size_t>(1, rows.size())));
+    // One histogram (255 KiB) per thread rather than 64: zeroing 64 of them took most of the
+    // compare of two 320 × 240 images.
+    const int chunks = int(std::min<std::size_t>(
+        {64, std::size_t(usableThreads(threads)), std::max<std::size_t>(1, rows.size())}));
     const std::size_t perChunk = (rows.size() + std::size_t(chunks) - 1) / std::size_t(chunks);
     std::vector<std::vector<std::uint64_t>> partial(static_cast<std::size_t>(chunks));
     forEachRow(chunks, threads, [&](int k) {
