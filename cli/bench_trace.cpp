@@ -204,8 +204,8 @@ void printRates(const std::vector<Measurement>& runs) {
 
 int runBenchTrace(const BenchTraceOptions& options) {
     // What the process holds before the scene exists: mostly the pages of the shared libraries
-    // the one executable links (OSMesa's LLVM, OpenImageIO's plug-ins), none of it the ray
-    // tracer's.
+    // the executable links, none of it the ray tracer's (OSMesa and OpenImageIO are loaded only
+    // by the commands that use them).
     BenchTraceReport report;
     report.baselineRssBytes = procStatusBytes("VmRSS");
     const scenes::Scene scene =

@@ -25,4 +25,4 @@ add_library(stencilref::validate ALIAS stencilref_validate)
 target_link_libraries(stencilref_validate
     PUBLIC stencilref::core stencilref::scenes stencilref::validate_report
     PRIVATE stencilref::compare stencilref::raster stencilref::raytrace nlohmann_json::nlohmann_json
-            fmt::fmt TBB::tbb stencilref::warnings)
+            stencilref::oiio_headers fmt::fmt TBB::tbb stencilref::warnings)
