@@ -20,6 +20,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "core/detail/exr_file.h"
+#include "core/detail/png_file.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "tests/support/run_cli.h"
@@ -243,6 +245,26 @@ TEST_F(ImageBackendTest, ACorruptPngGivesOpenImageIOsMessage) {
         EXPECT_EQ(e.file(), path.string());
         EXPECT_EQ(e.message().rfind("cannot read image: ", 0), 0u) << e.message();
         EXPECT_NE(e.message().find("PNG read error"), std::string::npos) << e.message();
+    }
+}
+
+TEST(FullDisk, TheWritersSayTheDiskIsFullAndNameTheUsersFile) {
+    // /dev/full fails every write with ENOSPC: as a full disk would, after the buffered bytes.
+    const Image image = sampleImage(64, 64);
+    try {
+        detail::writePng("/dev/full", "picture.png", 64, 64,
+                         [](int, std::uint8_t* row) { std::fill_n(row, 64 * 3, 7); });
+        FAIL() << "a PNG was written to /dev/full";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "picture.png");
+        EXPECT_EQ(e.message(), "cannot write PNG: No space left on device");
+    }
+    try {
+        detail::writeExr(image, "/dev/full", "image.exr");
+        FAIL() << "an EXR was written to /dev/full";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "image.exr");
+        EXPECT_EQ(e.message(), "cannot write EXR: No space left on device");
     }
 }
 
