@@ -125,9 +125,10 @@ def main():
             build = statistics.median(f["buildSeconds"] for f in figures[name])
             render = statistics.median(f["renderSeconds"] for f in figures[name])
             info = statistics.median(times[tag + "info 1920x1080 scene"])
-            print(f"{name}: whole {wall:.3f} s = BVH build {build:.3f} + render {render:.3f} + "
-                  f"the rest {wall - build - render:.3f} (start-up, scene, EXR encoding and "
-                  f"writing)")
+            rest = wall - build - render - info
+            print(f"{name}: whole {wall:.3f} s = start-up and scene (info of the same scene) "
+                  f"{info:.3f} + BVH build {build:.3f} + render {render:.3f} + the rest "
+                  f"{rest:.3f} (the frame's AOVs, EXR encoding and writing)")
 
 
 if __name__ == "__main__":
