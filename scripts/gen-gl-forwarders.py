@@ -3,7 +3,8 @@
 calls, each resolving its target in libOSMesa (dlopen'ed on the first call) once.
 
 Run it after a new GL function is used (the build's link error names it):
-    scripts/gen-gl-forwarders.py [INCLUDE_DIR]   (default /usr/include)
+    scripts/gen-gl-forwarders.py [INCLUDE_DIR] && clang-format -i raster/gl_forwarders.cpp
+INCLUDE_DIR holds GL/gl.h, GL/glext.h and GL/osmesa.h (default: the system's).
 The function list is the set of gl*/OSMesa* identifiers in raster/, cli/, validate/ and
 tests/raster/ that the headers declare.
 """

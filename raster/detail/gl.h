@@ -4,8 +4,9 @@
 /// GL entry points: libOSMesa.so exports every GL function of the core profile directly, so we
 /// compile against the prototypes of <GL/glext.h> (GL_GLEXT_PROTOTYPES). Nothing links
 /// libOSMesa: raster/gl_forwarders.cpp defines each function called, forwarding to the
-/// library's own, which is loaded on the first call (raster/detail/osmesa_library.h). The context is OpenGL 3.3 core (the most softpipe
-/// offers) and renders into our own framebuffer objects, never OSMesa's 8-bit buffer.
+/// library's own, which is loaded on the first call (raster/detail/osmesa_library.h). The context
+/// is OpenGL 3.3 core (the most softpipe offers) and renders into our own framebuffer objects,
+/// never OSMesa's 8-bit buffer.
 
 #ifndef GL_GLEXT_PROTOTYPES
 #define GL_GLEXT_PROTOTYPES 1
