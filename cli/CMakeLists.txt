@@ -12,6 +12,7 @@ add_executable(stencilref
     bench_scene.cpp
     outputs.cpp
     progress.cpp
+    reproduce.cpp
     util.cpp
 )
 target_link_libraries(stencilref PRIVATE

@@ -41,6 +41,7 @@ struct TraceOptions {
     std::string output;            ///< the image, .exr (every AOV) or .png
     std::string png;               ///< also an sRGB PNG of the colour here, or empty
     std::string json;              ///< where to write the figures as JSON ("-" = stdout), or empty
+    bool quiet = false;            ///< no summary line
     raytrace::TraceConfig config;  ///< --spp, --max-depth, --threads, --layers, --virtual
 };
 
@@ -61,6 +62,7 @@ struct RasterOptions {
     int spp = 1;                    ///< samples per pixel
     int threads = 0;                ///< llvmpipe threads, 0 = one per core
     std::string json;               ///< where to write the result as JSON ("-" = stdout), or empty
+    bool quiet = false;             ///< no summary line
     std::string dumpPasses;         ///< a folder for the PNGs of every pass, or empty
     std::uint64_t memoryLimit = 0;  ///< --memory-limit, in bytes
 };
@@ -74,15 +76,18 @@ int runRaster(const RasterOptions& options);
 /// `stencilref validate SCENE|DIR ... --out DIR [...]`.
 struct ValidateOptions {
     std::vector<std::string> inputs;  ///< scene files and folders
+    bool recursive = false;           ///< folders include their subfolders
     std::string out;                  ///< the report folder
     int jobs = 0;                     ///< scenes in parallel, 0 = one per core
     int threads = 0;                  ///< cores in all, 0 = every core
     std::string shard;                ///< "i/n", or empty
     int spp = 1;
-    std::string only;      ///< a glob over scene names, or empty
-    std::string testDir;   ///< the user's images, or empty
-    double timeout = 0.0;  ///< seconds per scene, 0 = none
-    std::string goldens;   ///< the goldens' folder, or empty (goldens/ beside each scene)
+    std::vector<std::string> only;     ///< globs over scene names; empty: all
+    std::vector<std::string> exclude;  ///< globs over scene names left out
+    std::string testDir;               ///< the user's images, or empty
+    std::string missing = "error";     ///< a scene without a --test image: "error" or "skip"
+    double timeout = 0.0;              ///< seconds per scene, 0 = none
+    std::string goldens;  ///< the goldens' folder, or empty (goldens/ beside each scene)
     bool checkGoldens = false;
     bool updateGoldens = false;
     std::string json;  ///< also report.json's text here ("-" = stdout), or empty

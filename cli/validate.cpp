@@ -8,10 +8,14 @@
 #include <fmt/format.h>
 
 #include "cli/commands.h"
+#include "cli/outputs.h"
 #include "cli/progress.h"
+#include "cli/reproduce.h"
 #include "core/error.h"
 #include "scenes/limits.h"
+#include "validate/merge_files.h"
 #include "validate/report.h"
+#include "validate/report_folder.h"
 #include "validate/validate.h"
 
 namespace stencilref::cli {
@@ -36,7 +40,7 @@ validate::Shard parseShard(const std::string& text) {
 
 /// Prints one line per row that is not a pass, then the totals.
 void printSummary(const validate::Report& report, const fs::path& out) {
-    std::size_t counts[3] = {};
+    std::size_t counts[4] = {};
     for (const validate::Row& row : report.rows) {
         ++counts[int(row.status)];
         if (row.status == validate::RowStatus::Pass) continue;
@@ -50,15 +54,24 @@ void printSummary(const validate::Report& report, const fs::path& out) {
             fmt::print("{:5} golden {} [{}]: {}\n", validate::rowStatusName(g.status),
                        escapeControlCharacters(g.scene), g.set, escapeControlCharacters(g.message));
     fmt::print(
-        "validate: {} rows: {} pass, {} fail, {} error; {:.1f} s (CPU {:.1f} s), slowest "
+        "validate: {} rows: {} pass, {} fail, {} error{}; {:.1f} s (CPU {:.1f} s), slowest "
         "scene {} ({:.1f} s)\n",
-        report.rows.size(), counts[0], counts[1], counts[2], report.totalSeconds, report.cpuSeconds,
-        report.slowestScene, report.slowestSeconds);
+        report.rows.size(), counts[int(validate::RowStatus::Pass)],
+        counts[int(validate::RowStatus::Fail)], counts[int(validate::RowStatus::Error)],
+        counts[int(validate::RowStatus::Skip)] == 0
+            ? std::string()
+            : fmt::format(", {} skipped", counts[int(validate::RowStatus::Skip)]),
+        report.totalSeconds, report.cpuSeconds, escapeControlCharacters(report.slowestScene),
+        report.slowestSeconds);
     if (!report.goldens.empty()) {
-        std::size_t exact = 0;
-        for (const validate::GoldenCheck& g : report.goldens) exact += g.exact;
-        fmt::print("validate: goldens checked: {} exact, {} tolerant\n", exact,
-                   report.goldens.size() - exact);
+        // A check that errored (an unreadable golden) was neither exact nor tolerant.
+        std::size_t exact = 0, errors = 0;
+        for (const validate::GoldenCheck& g : report.goldens) {
+            errors += g.status == validate::RowStatus::Error;
+            exact += g.exact && g.status != validate::RowStatus::Error;
+        }
+        fmt::print("validate: goldens checked: {} exact, {} tolerant, {} error\n", exact,
+                   report.goldens.size() - exact - errors, errors);
     }
     if (report.goldensUpdated) fmt::print("validate: goldens updated\n");
     fmt::print("validate: report {}\n", (out / "index.html").string());
@@ -77,7 +90,11 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
     sub->add_option("inputs", o.inputs, "Scene files and folders (a folder: its *.json files)")
         ->required()
         ->type_name("SCENE.json|DIR");
-    sub->add_option("--out", o.out, "The report folder (created when missing)")
+    sub->add_flag("-r,--recursive", o.recursive,
+                  "A folder also stands for the scene files in its subfolders (default: off)");
+    sub->add_option("--out", o.out,
+                    "The report folder: new, empty or an earlier report, which the run replaces\n"
+                    "whole once the new report is complete (created when missing)")
         ->required()
         ->type_name("DIR");
     sub->add_option("--jobs", o.jobs,
@@ -93,14 +110,29 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
     sub->add_option("--spp", o.spp, "Samples per pixel of the references and the rasterizer")
         ->capture_default_str()
         ->check(integerIn(1, scenes::kMaxSpp));
-    sub->add_option("--only", o.only, "Only the scenes whose name matches GLOB (default: all)")
-        ->type_name("GLOB");
+    sub->add_option("--only", o.only,
+                    "Only the scenes whose name (file stem) matches one of the GLOBs, as the\n"
+                    "shell matches file names; an --only that keeps no scene is an error "
+                    "(default: all)")
+        ->type_name("GLOB")
+        ->expected(1)
+        ->take_all();
+    sub->add_option("--exclude", o.exclude,
+                    "Leave out the scenes whose name matches one of the GLOBs (default: none)")
+        ->type_name("GLOB")
+        ->expected(1)
+        ->take_all();
     sub->add_option("--test", o.testDir,
                     "Judge your own engine's images instead of the rasterizer's: <scene>.png or\n"
                     ".exr for the stencil technique, <scene>.<variant>.png for a variant "
                     "(default: none)")
         ->type_name("DIR")
         ->check(CLI::ExistingDirectory);
+    sub->add_option("--missing", o.missing,
+                    "With --test: a scene without an image is an error (error), or a skipped row\n"
+                    "that JUnit marks skipped and that does not fail the run (skip)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"error", "skip"}));
     sub->add_option("--timeout", o.timeout, "Seconds a scene may take; 0 = no limit")
         ->capture_default_str()
         ->check(numberIn(0.0, 1e6));
@@ -125,13 +157,17 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
 int runValidate(const ValidateOptions& o) {
     validate::SuiteOptions options;
     for (const std::string& input : o.inputs) options.inputs.emplace_back(input);
-    options.outDir = o.out;
+    options.recursive = o.recursive;
     options.jobs = o.jobs;
     options.threads = o.threads;
     if (!o.shard.empty()) options.shard = parseShard(o.shard);
     options.spp = o.spp;
-    options.only = o.only;
+    for (const std::string& glob : o.only) validate::checkGlob("--only", glob);
+    for (const std::string& glob : o.exclude) validate::checkGlob("--exclude", glob);
+    options.names.only = o.only;
+    options.names.exclude = o.exclude;
     options.testDir = o.testDir;
+    options.skipMissing = o.missing == "skip";
     options.timeoutSeconds = o.timeout;
     options.goldenDir = o.goldens;
     options.checkGoldens = o.checkGoldens;
@@ -144,10 +180,44 @@ int runValidate(const ValidateOptions& o) {
                        escapeControlCharacters(scene));
             if (done == total) fmt::print(stderr, "\r\x1b[K");
         };
-    const validate::Report report = validate::runSuite(options);
-    validate::writeReport(report, options.outDir);
-    if (!o.json.empty()) writeTextOutput(o.json, validate::reportJson(report));
-    if (!quiet) printSummary(report, options.outDir);
+
+    // The report is built beside --out and replaces it whole at the end; every input the run
+    // reads must lie outside it, and --json must be none of them.
+    validate::ReportFolder folder(o.out);
+    for (const fs::path& input : options.inputs) folder.protectInput(input);
+    if (!options.testDir.empty()) folder.protectInput(options.testDir);
+    if (!options.goldenDir.empty()) folder.protectInput(options.goldenDir);
+    RunOutputs jsonOutput;
+    if (!o.json.empty()) {
+        jsonOutput.protect(validate::listScenes(options.inputs, options.recursive));
+        jsonOutput.addText(o.json);
+    }
+    options.outDir = folder.partial();
+
+    validate::SuiteResult result = validate::runSuite(options);
+    for (const fs::path& input : result.inputs) {
+        folder.protectInput(input);
+        jsonOutput.protect(input);
+    }
+    validate::Report& report = result.report;
+    for (std::size_t k = 0; k < report.rows.size(); ++k)
+        report.rows[k].commands = renderCommands(result.steps[k]);
+    validate::writeReport(report, folder.partial());
+    folder.commit();
+    jsonOutput.stageText(o.json, validate::reportJson(report));
+    jsonOutput.commit();
+    for (const std::string& name : result.unusedTestFiles)
+        fmt::print(stderr,
+                   "stencilref: warning: {}: matches no scene of the suite (expected "
+                   "<scene>.png|.exr or <scene>.<variant>.png|.exr)\n",
+                   escapeControlCharacters((options.testDir / name).string()));
+    if (!quiet) printSummary(report, folder.out());
+    if (o.updateGoldens && result.goldensWritten == 0) {
+        fmt::print(stderr,
+                   "stencilref: error: --update-goldens: no golden was written (no scene "
+                   "rendered its reference)\n");
+        return 2;
+    }
     return report.exitCode();
 }
 
@@ -168,27 +238,19 @@ CLI::App* addMergeCommand(CLI::App& app, MergeOptions& o) {
 }
 
 int runMerge(const MergeOptions& o) {
+    validate::ReportFolder folder(o.out);
+    std::vector<fs::path> dirs;
     std::vector<validate::Report> shards;
-    for (const std::string& dir : o.shards)
-        shards.push_back(validate::readReportJson(fs::path(dir) / "report.json"));
+    for (const std::string& dir : o.shards) {
+        folder.protectInput(dir);
+        dirs.emplace_back(dir);
+        shards.push_back(validate::readShardReport(dir));
+    }
     const validate::Report merged = validate::mergeReports(shards);
-    const fs::path out = o.out;
-    fs::create_directories(out);
-    // The rows' images live in each shard's folder under the same relative names.
-    for (std::size_t k = 0; k < shards.size(); ++k)
-        for (const validate::Row& row : shards[k].rows)
-            for (const std::string* file :
-                 {&row.images.reference, &row.images.test, &row.images.diff, &row.images.classes,
-                  &row.images.referenceExr, &row.images.testExr}) {
-                if (file->empty()) continue;
-                const fs::path from = fs::path(o.shards[k]) / *file, to = out / *file;
-                std::error_code ec;
-                if (fs::exists(to, ec) && fs::equivalent(from, to, ec)) continue;
-                fs::create_directories(to.parent_path());
-                fs::copy_file(from, to, fs::copy_options::overwrite_existing);
-            }
-    validate::writeReport(merged, out);
-    if (!o.quiet) printSummary(merged, out);
+    validate::copyShardFiles(shards, dirs, folder.partial());
+    validate::writeReport(merged, folder.partial());
+    folder.commit();
+    if (!o.quiet) printSummary(merged, folder.out());
     return merged.exitCode();
 }
 

@@ -116,11 +116,9 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
                             d.undiagnosedPixels, fmt::join(names, ", ")));
         }
         const double percent = c.failPercent.value_or(0.1);
-        const std::size_t rest = count(ArtifactClass::ReflectionMismatch) +
-                                 count(ArtifactClass::MissingShadow) + count(ArtifactClass::Other) -
-                                 d.undiagnosedPixels;
+        const std::size_t rest = sharedBudgetPixels(r);
         const std::size_t budget = budgetPixels(percent, m.pixels);
-        if (rest > budget)
+        if (sharedBudgetFails(r, c))
             failures.push_back(
                 fmt::format("{} reflection_mismatch, missing_shadow and other, "
                             "over the budget of {} ({})",
@@ -228,6 +226,19 @@ std::vector<VirtualImage> virtualImages(const Image& image) {
 }
 
 }  // namespace detail
+
+std::size_t sharedBudgetPixels(const CompareResult& result) {
+    const Diagnosis& d = result.diagnosis;
+    if (!d.ran) return 0;
+    return d.of(ArtifactClass::ReflectionMismatch).pixels +
+           d.of(ArtifactClass::MissingShadow).pixels + d.of(ArtifactClass::Other).pixels -
+           d.undiagnosedPixels;
+}
+
+bool sharedBudgetFails(const CompareResult& result, const CompareConfig& config) {
+    return sharedBudgetPixels(result) >
+           budgetPixels(config.failPercent.value_or(0.1), result.metrics.pixels);
+}
 
 std::vector<ArtifactClass> failingClasses(const CompareResult& result,
                                           const CompareConfig& config) {

@@ -263,6 +263,13 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
 /// class order; empty without a diagnosis.
 std::vector<ArtifactClass> failingClasses(const CompareResult& result, const CompareConfig& config);
 
+/// The pixels of `reflection_mismatch`, `missing_shadow` and `other` (less the undiagnosed ones),
+/// which share one budget, the fail percentage: the verdict fails when they exceed it together,
+/// even when none of them does alone. 0 without a diagnosis.
+std::size_t sharedBudgetPixels(const CompareResult& result);
+/// Whether sharedBudgetPixels exceeds the fail percentage of `config`: the verdict fails then.
+bool sharedBudgetFails(const CompareResult& result, const CompareConfig& config);
+
 /// The generic comparison of a pair fed in bands of rows, top to bottom, so that neither image is
 /// held whole: what compare() gives for a reference without the AOVs, less the hints and the
 /// perceptual metric, which need whole images (findHints gives the hints). The same bytes as

@@ -10,6 +10,10 @@ add_library(stencilref_validate_report
     report_junit.cpp
     report_summary.cpp
     report_text.cpp
+    merge_files.cpp
+    report_folder.cpp
+    row_folders.cpp
+    selection.cpp
 )
 add_library(stencilref::validate_report ALIAS stencilref_validate_report)
 target_link_libraries(stencilref_validate_report
@@ -19,11 +23,15 @@ target_link_libraries(stencilref_validate_report
 # The suite: renders every scene both ways and checks its expectations.
 add_library(stencilref_validate
     expectations.cpp
+    detail/goldens.cpp
+    detail/job_pool.cpp
+    detail/judge.cpp
+    detail/machine.cpp
     suite.cpp
 )
 add_library(stencilref::validate ALIAS stencilref_validate)
 target_link_libraries(stencilref_validate
-    PUBLIC stencilref::core stencilref::scenes stencilref::validate_report
-    PRIVATE stencilref::compare stencilref::raster stencilref::raytrace nlohmann_json::nlohmann_json
+    PUBLIC stencilref::core stencilref::scenes stencilref::validate_report stencilref::compare
+    PRIVATE stencilref::raster stencilref::raytrace nlohmann_json::nlohmann_json
             OpenImageIO::OpenImageIO
             fmt::fmt TBB::tbb stencilref::warnings)

@@ -170,7 +170,8 @@ public:
     }
     RowStatus status() const {
         const std::string name = text();
-        for (const RowStatus s : {RowStatus::Pass, RowStatus::Fail, RowStatus::Error})
+        for (const RowStatus s :
+             {RowStatus::Pass, RowStatus::Skip, RowStatus::Fail, RowStatus::Error})
             if (name == rowStatusName(s)) return s;
         fail(fmt::format("expected \"pass\", \"fail\" or \"error\", got {}", shown()));
     }
@@ -351,9 +352,21 @@ void checkSameSettings(const std::vector<Report>& shards) {
 /// Every scene file of the suite, in exactly one shard.
 void checkCoverage(const std::vector<Report>& shards) {
     std::map<std::string, std::size_t> owner;
+    const std::vector<std::string>& suite = shards.front().settings.scenes;
     for (std::size_t i = 0; i < shards.size(); ++i) {
         std::set<std::string> mine;
-        for (const Row& row : shards[i].rows) mine.insert(row.sceneFile);
+        std::set<std::tuple<std::string, int, std::string>> rows;
+        for (const Row& row : shards[i].rows) {
+            if (std::find(suite.begin(), suite.end(), row.sceneFile) == suite.end())
+                throw Error({}, fmt::format("merge: {} has a row of scene {}, which is not in the "
+                                            "suite",
+                                            shardName(shards[i], i), row.sceneFile));
+            if (!rows.emplace(row.sceneFile, row.set, row.variant).second)
+                throw Error(
+                    {}, fmt::format("merge: {} has the row {} [{}] {} twice",
+                                    shardName(shards[i], i), row.sceneFile, row.set, row.variant));
+            mine.insert(row.sceneFile);
+        }
         for (const std::string& scene : mine) {
             const auto [it, fresh] = owner.emplace(scene, i);
             if (!fresh)

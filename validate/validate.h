@@ -2,8 +2,10 @@
 /// The validation suite: for every scene file, the ray-traced reference of each expectation set,
 /// the stencil rasterizer's variants that the scene's `expect` block names (or a user's own
 /// images with `test`), each compared against the reference, and the outcome checked against
-/// the expectation. `stencilref validate` is a thin layer over runSuite and writeReport.
+/// the expectation. `stencilref validate` is a thin layer over runSuite, ReportFolder and
+/// writeReport.
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -12,20 +14,20 @@
 
 #include "scenes/limits.h"
 #include "validate/report.h"
+#include "validate/reproduce.h"
+#include "validate/selection.h"
 
 namespace stencilref::validate {
 
-/// One shard of a suite: the i-th of n (1-based), round-robin over the scene list sorted by path.
-struct Shard {
-    int index = 1;
-    int count = 1;
-};
-
 /// How to run the suite.
 struct SuiteOptions {
-    /// Scene files and folders (a folder stands for the `*.json` files directly in it).
+    /// Scene files and folders (a folder stands for the `*.json` files in it).
     std::vector<std::filesystem::path> inputs;
-    /// The report folder; created when missing.
+    /// Whether a folder also stands for the scene files in its subfolders.
+    bool recursive = false;
+    /// The folder the rows' files are written into (ReportFolder::partial()); it exists. The
+    /// report's paths are relative to it, and the scene paths in the commands climb out of it
+    /// as they would from the report folder beside it.
     std::filesystem::path outDir;
     /// Scenes run in parallel; 0 = as many as there are cores. Threads per job are the cores
     /// divided by the jobs, so that jobs × threads never exceed the cores.
@@ -35,38 +37,47 @@ struct SuiteOptions {
     std::optional<Shard> shard;
     /// Samples per pixel of the references and the rasterizer.
     int spp = 1;
-    /// Only the scenes whose name (file stem) matches this glob (`*`, `?`, `[...]`).
-    std::string only;
+    /// Which scenes by name (file stem). A filter that keeps no scene is an error.
+    NameFilter names;
     /// A user's images instead of the rasterizer's: `<scene>.png|.exr` for the stencil variant,
     /// `<scene>.<variant>.png|.exr` for another; variants without an image are left out.
     std::filesystem::path testDir;
-    /// Seconds a scene may take; 0 = no limit. A scene over it becomes an errored row.
+    /// With testDir: a scene without a stencil image is a skipped row (RowStatus::Skip) instead
+    /// of an errored one.
+    bool skipMissing = false;
+    /// Seconds each scene may take, from its start; 0 = no limit. A scene over it becomes an
+    /// errored row.
     double timeoutSeconds = 0.0;
     /// The folder of the golden references; empty: `goldens/` beside each scene file.
     std::filesystem::path goldenDir;
     bool checkGoldens = false;   ///< compare each fresh reference against its golden
     bool updateGoldens = false;  ///< rewrite the goldens from the fresh references
-    /// Each scene's memory limit: its meshes and textures, and each frame (scenes/limits.h).
+    /// Each scene's memory limit: its meshes and textures, each frame and each image under test
+    /// (scenes/limits.h).
     std::uint64_t memoryLimit = scenes::defaultMemoryLimit();
     /// Called after each scene with the scenes done and the total, never concurrently.
     std::function<void(int done, int total, const std::string& scene)> progress;
 };
 
-/// The scene files `inputs` name, sorted by path, before sharding and `only`. Throws
-/// stencilref::Error for an input that is neither a file nor a folder.
-std::vector<std::filesystem::path> listScenes(const std::vector<std::filesystem::path>& inputs);
+/// What a run gives besides its report.
+struct SuiteResult {
+    Report report;
+    /// How to reproduce each row, aligned with report.rows (Row::commands is left empty: the
+    /// caller renders the steps).
+    std::vector<std::vector<ReproduceStep>> steps;
+    /// Every file the run read (scenes, their textures and meshes, images under test, goldens):
+    /// outputs must not replace any of them.
+    std::vector<std::filesystem::path> inputs;
+    /// Files in the test folder that no row used, by name (`--test`), sorted.
+    std::vector<std::string> unusedTestFiles;
+    /// Goldens written (`updateGoldens`).
+    int goldensWritten = 0;
+};
 
-/// The scenes of shard `shard` of `scenes` (sorted): every n-th, starting at the i-th.
-std::vector<std::filesystem::path> shardScenes(const std::vector<std::filesystem::path>& scenes,
-                                               const Shard& shard);
-
-/// Whether `name` matches the glob `pattern` (`*`, `?`, `[abc]`, `[a-z]`, `[!a]`).
-bool globMatch(std::string_view pattern, std::string_view name);
-
-/// Runs the suite and returns its report; writes the images and EXRs of each row into
-/// options.outDir (not the report files: writeReport). A scene that cannot be loaded or
-/// rendered becomes an errored row and the others go on. Throws stencilref::Error only for bad
-/// options (no scenes, an output folder that cannot be made).
-Report runSuite(const SuiteOptions& options);
+/// Runs the suite; writes the images and EXRs of each row into options.outDir (not the report
+/// files: writeReport). A scene that cannot be loaded or rendered becomes an errored row and the
+/// others go on. Throws stencilref::Error only for bad options (no scenes, a name filter that
+/// keeps none).
+SuiteResult runSuite(const SuiteOptions& options);
 
 }  // namespace stencilref::validate

@@ -1,0 +1,37 @@
+#pragma once
+/// The files of a merge: reading each shard's report.json and copying the row files it names
+/// into the merged report, without ever leaving the shard or the merged report. A shard is
+/// untrusted input: its report.json may name any path and its folder may hold links, FIFOs or
+/// devices.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "validate/report.h"
+
+namespace stencilref::validate {
+
+/// The largest report.json `merge` reads, in bytes.
+inline constexpr std::uintmax_t kMaxReportJsonBytes = std::uintmax_t(256) << 20;
+
+/// Reads `shardDir`/report.json: a regular file (not a link, FIFO or device) of at most
+/// kMaxReportJsonBytes. Throws stencilref::Error naming the file otherwise, and for what
+/// readReportJson refuses.
+Report readShardReport(const std::filesystem::path& shardDir);
+
+/// Checks a path a shard's report names: relative, in '/'-separated parts none of which is
+/// empty, "." or "..". Throws stencilref::Error naming `shardDir`'s report.json otherwise.
+void checkReportPath(const std::filesystem::path& shardDir, const std::string& file);
+
+/// Copies into `outDir` every row file (RowImages) of each of `shards`, read from the folder
+/// `shardDirs[k]` under the same relative name. Each source must be a regular file reached
+/// through real folders of its shard (no link on the way), and two shards may not name the same
+/// file. Copies are regular files. Throws stencilref::Error naming the shard and the file.
+void copyShardFiles(const std::vector<Report>& shards,
+                    const std::vector<std::filesystem::path>& shardDirs,
+                    const std::filesystem::path& outDir);
+
+}  // namespace stencilref::validate
