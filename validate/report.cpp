@@ -15,6 +15,8 @@ const char* rowStatusName(RowStatus status) {
     switch (status) {
         case RowStatus::Pass:
             return "pass";
+        case RowStatus::Skip:
+            return "skip";
         case RowStatus::Fail:
             return "fail";
         case RowStatus::Error:
@@ -25,7 +27,10 @@ const char* rowStatusName(RowStatus status) {
 
 RowStatus Report::status() const {
     RowStatus worst = RowStatus::Pass;
-    const auto take = [&](RowStatus s) { worst = std::max(worst, s); };
+    // A skipped row says nothing against the run.
+    const auto take = [&](RowStatus s) {
+        worst = std::max(worst, s == RowStatus::Skip ? RowStatus::Pass : s);
+    };
     for (const Row& row : rows) take(row.status);
     for (const GoldenCheck& golden : goldens) take(golden.status);
     return worst;
@@ -34,6 +39,7 @@ RowStatus Report::status() const {
 int Report::exitCode() const {
     switch (status()) {
         case RowStatus::Pass:
+        case RowStatus::Skip:
             return 0;
         case RowStatus::Fail:
             return 1;

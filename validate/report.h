@@ -19,10 +19,11 @@ inline constexpr int kMaxReportJsonDepth = 64;
 /// How one row came out.
 enum class RowStatus {
     Pass,   ///< as the scene expects
+    Skip,   ///< not judged: the engine under test gave no image for the scene (`--missing skip`)
     Fail,   ///< not as the scene expects
     Error,  ///< the row could not be run (bad scene, missing image, timeout, render failure)
 };
-/// "pass", "fail" or "error".
+/// "pass", "skip", "fail" or "error".
 const char* rowStatusName(RowStatus status);
 
 /// One artifact class's pixels in a row's comparison.
@@ -133,7 +134,8 @@ struct Report {
     std::string slowestScene;
     double slowestSeconds = 0.0;
 
-    /// Pass when every row and golden check passed; Error when any errored; else Fail.
+    /// Pass when every row and golden check passed or was skipped; Error when any errored; else
+    /// Fail.
     RowStatus status() const;
     /// The exit code: 0 pass, 1 fail, 2 any error.
     int exitCode() const;

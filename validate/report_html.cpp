@@ -128,7 +128,7 @@ std::string rowsTable(const Report& report, const std::vector<std::size_t>& orde
 }
 
 struct Counts {
-    std::size_t pass = 0, fail = 0, error = 0;
+    std::size_t pass = 0, fail = 0, error = 0, skip = 0;
 };
 
 Counts countRows(const Report& report) {
@@ -136,6 +136,8 @@ Counts countRows(const Report& report) {
     for (const Row& row : report.rows) {
         if (row.status == RowStatus::Pass)
             ++c.pass;
+        else if (row.status == RowStatus::Skip)
+            ++c.skip;
         else if (row.status == RowStatus::Fail)
             ++c.fail;
         else
@@ -203,12 +205,14 @@ std::string header(const Report& report) {
         "<header class=\"top\"><div class=\"overall s-{0}\">{0}</div><div class=\"head\">"
         "<h1>stencilref validate</h1><div class=\"counts\">{1} row{2}: "
         "<span class=\"t-error\">{3} error</span> · <span class=\"t-fail\">{4} fail</span> · "
-        "<span class=\"t-pass\">{5} pass</span></div></div><dl class=\"facts\">"
+        "<span class=\"t-pass\">{5} pass</span>{10}</div></div><dl class=\"facts\">"
         "<dt>settings</dt><dd>{6}</dd><dt>time</dt><dd>{7}</dd><dt>goldens</dt><dd>{8}</dd>"
         "<dt>environment</dt><dd>{9}</dd></dl></header>\n",
         verdict, report.rows.size(), report.rows.size() == 1 ? "" : "s", c.error, c.fail, c.pass,
         settingsText(report.settings), timeText(report), goldensText(report),
-        environmentText(report.environment));
+        environmentText(report.environment),
+        c.skip == 0 ? std::string()
+                    : fmt::format(" · <span class=\"dim\">{} skipped</span>", c.skip));
 }
 
 std::string goldensTable(const Report& report) {

@@ -43,7 +43,7 @@ tr.s-fail>td:first-child{box-shadow:inset 3px 0 var(--fail)}
 tr.s-error>td:first-child{box-shadow:inset 3px 0 var(--error)}
 tr.s-pass>td:first-child{box-shadow:inset 3px 0 #2ea04380}
 .badge{display:inline-block;min-width:42px;text-align:center;padding:1px 6px;border-radius:9px;font-size:10.5px;font-weight:700;text-transform:uppercase;letter-spacing:.04em}
-.badge.s-pass{background:#1c3324;color:var(--pass)}.badge.s-fail{background:#3a1d1f;color:var(--fail)}.badge.s-error{background:#3a2e12;color:var(--error)}
+.badge.s-pass{background:#1c3324;color:var(--pass)}.badge.s-fail{background:#3a1d1f;color:var(--fail)}.badge.s-error{background:#3a2e12;color:var(--error)}.badge.s-skip{background:var(--img);color:var(--dim)}
 b.v-pass{color:var(--pass)}b.v-warn{color:var(--error)}b.v-fail{color:var(--fail)}
 .msg{color:#e6b3b0;margin-top:2px;white-space:pre-wrap;word-break:break-word}
 .reason{word-break:break-word}
@@ -321,7 +321,7 @@ constexpr const char* kScript = R"JS(
     var n = rows.length, i = current();
     for (var k = 1; k <= n; ++k) {
       var j = i < 0 ? (d > 0 ? k - 1 : n - k) : ((i + d * k) % n + n) % n;
-      if (!failingOnly || rows[j].status !== 'pass') return go(j);
+      if (!failingOnly || (rows[j].status !== 'pass' && rows[j].status !== 'skip')) return go(j);
     }
   }
   function go(j) {

@@ -48,6 +48,9 @@ std::string rowCase(const Row& row) {
         fmt::format("  <testcase classname=\"{}\" name=\"{}\" time=\"{:.3f}\"", attr(row.scene),
                     attr(fmt::format("{}/{}", row.set, row.variant)), row.seconds);
     if (row.status == RowStatus::Pass) return out + "/>\n";
+    if (row.status == RowStatus::Skip)
+        return out +
+               fmt::format(">\n    <skipped message=\"{}\"/>\n  </testcase>\n", attr(row.message));
     const char* tag = row.status == RowStatus::Error ? "error" : "failure";
     const std::string message = row.status == RowStatus::Error ? row.message : failureSummary(row);
     return out + fmt::format(">\n    <{0} message=\"{1}\" type=\"{2}\">{3}</{0}>\n  </testcase>\n",
@@ -71,8 +74,9 @@ std::string goldenCase(const GoldenCheck& g) {
 }  // namespace
 
 std::string reportJunit(const Report& report) {
-    std::size_t failures = 0, errors = 0;
+    std::size_t failures = 0, errors = 0, skipped = 0;
     const auto count = [&](RowStatus s) {
+        skipped += s == RowStatus::Skip ? 1 : 0;
         failures += s == RowStatus::Fail ? 1 : 0;
         errors += s == RowStatus::Error ? 1 : 0;
     };
@@ -80,8 +84,8 @@ std::string reportJunit(const Report& report) {
     for (const GoldenCheck& g : report.goldens) count(g.status);
     std::string out = fmt::format(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"stencilref validate\" "
-        "tests=\"{}\" failures=\"{}\" errors=\"{}\" skipped=\"0\" time=\"{:.3f}\">\n",
-        report.rows.size() + report.goldens.size(), failures, errors, report.totalSeconds);
+        "tests=\"{}\" failures=\"{}\" errors=\"{}\" skipped=\"{}\" time=\"{:.3f}\">\n",
+        report.rows.size() + report.goldens.size(), failures, errors, skipped, report.totalSeconds);
     out += fmt::format(
         "  <properties>\n    <property name=\"toolVersion\" value=\"{}\"/>\n"
         "    <property name=\"spp\" value=\"{}\"/>\n"

@@ -18,6 +18,8 @@ std::string statusCell(RowStatus status) {
     switch (status) {
         case RowStatus::Pass:
             return "✅ pass";
+        case RowStatus::Skip:
+            return "⏭️ skip";
         case RowStatus::Fail:
             return "❌ fail";
         case RowStatus::Error:
@@ -27,12 +29,17 @@ std::string statusCell(RowStatus status) {
 }
 
 std::string totalsLine(const Report& r) {
-    std::size_t pass = 0, fail = 0, error = 0;
+    std::size_t pass = 0, skip = 0, fail = 0, error = 0;
     for (const Row& row : r.rows)
-        (row.status == RowStatus::Pass ? pass : row.status == RowStatus::Fail ? fail : error) += 1;
-    std::string out = fmt::format(
-        "{} rows: {} error, {} fail, {} pass · {} wall, {} CPU", r.rows.size(), error, fail, pass,
-        detail::formatSeconds(r.totalSeconds), detail::formatSeconds(r.cpuSeconds));
+        (row.status == RowStatus::Pass   ? pass
+         : row.status == RowStatus::Skip ? skip
+         : row.status == RowStatus::Fail ? fail
+                                         : error) += 1;
+    std::string out =
+        fmt::format("{} rows: {} error, {} fail, {} pass", r.rows.size(), error, fail, pass);
+    if (skip > 0) out += fmt::format(", {} skipped", skip);
+    out += fmt::format(" · {} wall, {} CPU", detail::formatSeconds(r.totalSeconds),
+                       detail::formatSeconds(r.cpuSeconds));
     if (!r.slowestScene.empty())
         out += fmt::format(" · slowest {} ({})", markdownCell(r.slowestScene),
                            detail::formatSeconds(r.slowestSeconds));

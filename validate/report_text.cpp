@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "core/error.h"
+
 namespace stencilref::validate::detail {
 
 namespace {
@@ -98,8 +100,14 @@ std::string htmlEscape(std::string_view text) {
 
 std::string xmlEscape(std::string_view text, bool attribute) {
     std::string out;
-    for (const char c : validUtf8(text)) {
-        if (xmlForbidden(c)) {
+    const std::string valid = validUtf8(text);
+    for (std::size_t i = 0; i < valid.size(); ++i) {
+        const char c = valid[i];
+        // U+FFFE and U+FFFF are valid UTF-8 but no XML 1.0 character.
+        if (valid.compare(i, 3, "\xEF\xBF\xBE") == 0 || valid.compare(i, 3, "\xEF\xBF\xBF") == 0) {
+            out += kReplacement;
+            i += 2;
+        } else if (xmlForbidden(c)) {
             out += kReplacement;
         } else if (const char* entity = markupEntity(c, "&apos;")) {
             out += entity;
@@ -114,7 +122,20 @@ std::string xmlEscape(std::string_view text, bool attribute) {
 
 std::string markdownCell(std::string_view text) {
     std::string out;
-    for (const char c : validUtf8(text)) {
+    const std::string valid = validUtf8(text);
+    for (std::size_t i = 0; i < valid.size(); ++i) {
+        const char c = valid[i];
+        // Autolinks (GitHub links bare URLs and addresses) broken by a zero-width space.
+        if (valid.compare(i, 3, "://") == 0) {
+            out += ":&#8203;//";
+            i += 2;
+            continue;
+        }
+        if (valid.compare(i, 4, "www.") == 0) {
+            out += "www&#8203;.";
+            i += 3;
+            continue;
+        }
         switch (c) {
             case '\\':
                 out += "\\\\";
@@ -134,13 +155,23 @@ std::string markdownCell(std::string_view text) {
             case '`':
                 out += "\\`";
                 break;
+            case '[':  // without an opening bracket there is no link and no image
+                out += "\\[";
+                break;
+            case '@':
+                out += "@&#8203;";
+                break;
             case '\r':
                 break;
             case '\n':
                 out += "<br>";
                 break;
             default:
-                out += c;
+                // Other control characters as \xNN: no raw escape reaches the page.
+                if (const auto u = std::uint8_t(c); u < 0x20 || u == 0x7F)
+                    out += fmt::format("\\x{:02x}", u);
+                else
+                    out += c;
         }
     }
     return out;

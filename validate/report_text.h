@@ -17,7 +17,8 @@ std::string htmlEscape(std::string_view text);
 /// Escapes `& < > " '` for XML 1.0 text and attributes; control characters that XML 1.0 cannot
 /// hold become U+FFFD; in attributes, newlines and tabs become character references.
 std::string xmlEscape(std::string_view text, bool attribute = false);
-/// A Markdown table cell: `\ | < > &` escaped, newlines as `<br>`.
+/// A Markdown table cell: `\ | < > & [` escaped, newlines as `<br>`, other control characters
+/// as `\xNN`, bare URLs and addresses kept from becoming links.
 std::string markdownCell(std::string_view text);
 /// JSON text safe inside <script>: `< > &` and U+2028/U+2029 as \u escapes.
 std::string scriptSafeJson(std::string_view json);
