@@ -158,7 +158,7 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
                  "Compare images of different scenes or shadow alphas (different sampling is "
                  "never compared) (default: off)");
     addThreadsOption(sub, o.threads, "Worker threads");
-    sub.add_flag("--quiet", o.quiet, "Print only the verdict line (default: off)");
+    sub.add_flag("-q,--quiet", o.quiet, "Print only the verdict line (default: off)");
 }
 
 /// `A` and AOV names with optional tolerances from --channels.
@@ -419,8 +419,7 @@ int runCompare(const CompareOptions& o) {
                                readImage(o.test, scenes::kMaxImageSide, "image"), config);
     }
     if (!o.json.empty())
-        outputs.stageText(o.json,
-                          resultJson(o, config, result, refHeader, testHeader).dump(2) + "\n");
+        outputs.stageText(o.json, jsonText(resultJson(o, config, result, refHeader, testHeader)));
     outputs.commit();
 
     if (o.json != "-") {

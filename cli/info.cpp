@@ -245,7 +245,7 @@ int runInfo(const InfoOptions& options) {
     const scenes::Scene scene = scenes::loadScene(options.scene, {options.memoryLimit});
     outputs.protect(scene.files);
     const SceneDescription description = describeScene(scene);
-    outputs.stageText(options.json, nlohmann::json(description).dump(2) + "\n");
+    outputs.stageText(options.json, jsonText(nlohmann::json(description)));
     outputs.commit();
     if (options.json != "-") fmt::print("{}", formatSummary(scene, description));
     return 0;

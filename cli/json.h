@@ -12,8 +12,13 @@
 
 namespace stencilref::cli {
 
-/// Writes `value` indented by 2 with a final newline to `path` through writeTextOutput
-/// (atomically; "-" is stdout). Throws stencilref::Error when the file cannot be written.
+/// `value` as the text of a JSON output: indented by 2, a final newline. A string that is not
+/// valid UTF-8 (a file name in another encoding) has its bad bytes replaced by U+FFFD, instead of
+/// failing the whole output.
+std::string jsonText(const nlohmann::json& value);
+
+/// Writes jsonText(value) to `path` through writeTextOutput (atomically; "-" is stdout). Throws
+/// stencilref::Error when the file cannot be written.
 void writeJsonOutput(const std::string& path, const nlohmann::json& value);
 
 }  // namespace stencilref::cli

@@ -2,7 +2,9 @@
 
 #include "cli/outputs.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 
 #include "core/error.h"
@@ -49,8 +51,11 @@ void RunOutputs::stageText(const std::string& path, const std::string& text) {
 void RunOutputs::commit() {
     m_set.commit();
     if (!m_stdout.empty()) {
-        std::fwrite(m_stdout.data(), 1, m_stdout.size(), stdout);
-        std::fflush(stdout);
+        // A full or closed stdout is an error like a full disk: the text did not arrive.
+        const bool written =
+            std::fwrite(m_stdout.data(), 1, m_stdout.size(), stdout) == m_stdout.size();
+        if (std::fflush(stdout) != 0 || !written)
+            throw Error("stdout", fmt::format("cannot write: {}", std::strerror(errno)));
     }
 }
 

@@ -77,6 +77,7 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
     addThreadsOption(*sub, options.threads,
                      "llvmpipe threads (sets LP_NUM_THREADS before the context)");
     addMemoryLimitOption(*sub, options.memoryLimit);
+    sub->add_flag("-q,--quiet", options.quiet, "No summary line (default: off)");
     sub->add_option("--json", options.json,
                     "Also write the result as JSON to FILE ('-' = stdout, then no summary line; "
                     "default: none)")
@@ -128,11 +129,11 @@ int runRaster(const RasterOptions& options) {
         r.glRenderer = rasterizer.glInfo().renderer;
         r.glVersion = rasterizer.glInfo().version;
         r.metadata = image.metadata();
-        outputs.stageText(options.json, nlohmann::json(r).dump(2) + "\n");
+        outputs.stageText(options.json, jsonText(nlohmann::json(r)));
     }
     outputs.commit();
 
-    if (options.json != "-")
+    if (options.json != "-" && !options.quiet)
         fmt::print("raster: {} -> {} ({}x{}, {}, spp {}, {:.0f} ms, {})\n", options.scene,
                    options.output, image.width(), image.height(),
                    raster::variantName(config.protections), config.spp, ms,

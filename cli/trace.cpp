@@ -135,6 +135,7 @@ CLI::App* addTraceCommand(CLI::App& app, TraceOptions& options) {
     sub->add_flag("--virtual", options.config.virtualImages,
                   "Add virtual<id>.R/G/B per mirror: its reflection over the whole frame, unmasked "
                   "(default: off)");
+    sub->add_flag("-q,--quiet", options.quiet, "No summary line (default: off)");
     sub->add_option("--json", options.json,
                     "Also write the figures as JSON to FILE ('-' = stdout, then no summary line; "
                     "default: none)")
@@ -161,11 +162,11 @@ int runTrace(const TraceOptions& options) {
     outputs.stageImage(image, options.png);
     if (!options.json.empty())
         outputs.stageText(options.json,
-                          nlohmann::json(summarizeTrace(options, config, stats)).dump(2) + "\n");
+                          jsonText(nlohmann::json(summarizeTrace(options, config, stats))));
     outputs.commit();
 
     const double mrays = double(stats.rays.total()) * 1e-6;
-    if (options.json != "-")
+    if (options.json != "-" && !options.quiet)
         fmt::print(
             "trace: {}x{}, spp {}, {:.3f} Mrays ({:.3f} primary, {:.3f} shadow, "
             "{:.3f} reflection, {:.3f} virtual) in {:.3f} s ({:.1f} Mrays/s, "

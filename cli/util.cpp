@@ -32,8 +32,12 @@ void writeTextOutput(const std::string& path, const std::string& text) {
     writeFileAtomically(path, text);
 }
 
+std::string jsonText(const nlohmann::json& value) {
+    return value.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
 void writeJsonOutput(const std::string& path, const nlohmann::json& value) {
-    writeTextOutput(path, value.dump(2) + "\n");
+    writeTextOutput(path, jsonText(value));
 }
 
 CLI::Validator extensionIn(std::vector<std::string> allowed, const std::string& description) {

@@ -1,8 +1,8 @@
 #pragma once
-/// Writing outputs so that no reader ever sees half of one, and a failed run changes nothing:
-/// content goes to a temporary file beside the target, renamed into place only once complete.
-/// An OutputSet does that for all the outputs of a run at once (all or nothing), and knows the
-/// targets that must not be replaced by a rename: devices, FIFOs and symbolic links.
+/// Outputs no reader ever sees half of: content goes to a temporary file beside the target,
+/// renamed into place once complete. An OutputSet replaces no target before all are written, then
+/// renames them one after another (a failed rename leaves those before it replaced; a folder that
+/// changes in one step: validate/report_folder.h). Devices, FIFOs and links are not renamed over.
 
 #include <filesystem>
 #include <functional>
@@ -36,9 +36,9 @@ OutputTarget resolveOutput(const std::filesystem::path& path);
 /// False when either does not exist.
 bool sameFile(const std::filesystem::path& a, const std::filesystem::path& b);
 
-/// The outputs of one run, written all or nothing. Add every output first (each is checked
-/// then), then stage each one's content, then commit: every temporary file is renamed into
-/// place, and only then are write-through targets (devices, FIFOs) written. An OutputSet
+/// The outputs of one run. Add every output first (each is checked then), then stage each one's
+/// content, then commit: the temporary files are renamed into place one after another, and only
+/// then are write-through targets (devices, FIFOs) written. An OutputSet
 /// destroyed without commit() removes its temporary files and leaves every target as it was.
 /// Temporary files are also removed when the process gets SIGINT or SIGTERM.
 class OutputSet {
