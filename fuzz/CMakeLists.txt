@@ -40,5 +40,7 @@ stencilref_add_fuzzer(obj runObj)
 stencilref_add_fuzzer(image runImage)
 stencilref_add_fuzzer(report runReport)
 stencilref_add_fuzzer(compare runCompare)
+stencilref_add_fuzzer(merge runMerge)
+stencilref_add_fuzzer(glob runGlob)
 
 add_custom_target(fuzzers DEPENDS ${STENCILREF_FUZZERS})

@@ -17,7 +17,9 @@
 #include "core/image.h"
 #include "scenes/meshes.h"
 #include "scenes/scenes.h"
+#include "validate/merge_files.h"
 #include "validate/report.h"
+#include "validate/selection.h"
 
 namespace stencilref::fuzz {
 
@@ -126,6 +128,82 @@ void runReport(Input input) {
     }
 }
 
+void runMerge(Input input) {
+    namespace fs = std::filesystem;
+    const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
+    const fs::path root = scratchDir() / "merge";
+    const fs::path shard = root / "shard", out = root / "out", outside = root / "outside";
+    std::error_code ec;
+    fs::remove_all(root, ec);
+    fs::create_directories(shard);
+    fs::create_directories(out);
+    fs::create_directories(outside);
+    std::ofstream(outside / "secret") << "secret";
+    // Records split by NUL: report.json's text, then `PATH\nCONTENT` files of the shard, or
+    // `@PATH\nTARGET` symbolic links. The harness itself writes only paths without '..'.
+    std::size_t start = 0;
+    for (int record = 0; start <= text.size(); ++record) {
+        const std::size_t end = std::min(text.find('\0', start), text.size());
+        const std::string_view part = text.substr(start, end - start);
+        start = end + 1;
+        if (record == 0) {
+            std::ofstream(shard / "report.json", std::ios::binary) << part;
+            continue;
+        }
+        const std::size_t newline = part.find('\n');
+        if (newline == std::string_view::npos || newline == 0) continue;
+        const bool link = part[0] == '@';
+        const std::string name(part.substr(link ? 1 : 0, newline - (link ? 1 : 0)));
+        if (name.empty() || name[0] == '/' || name.find("..") != std::string::npos) continue;
+        const fs::path path = shard / name;
+        fs::create_directories(path.parent_path(), ec);
+        if (link)
+            fs::create_symlink(std::string(part.substr(newline + 1)), path, ec);
+        else
+            std::ofstream(path, std::ios::binary) << part.substr(newline + 1);
+    }
+    try {
+        const std::vector<validate::Report> shards = {validate::readShardReport(shard)};
+        const validate::Report merged = validate::mergeReports(shards);
+        validate::copyShardFiles(shards, {shard}, out);
+        (void)merged.rows.size();
+    } catch (const Error&) {
+    }
+    // Whatever the shard said: nothing outside `out` was written, and `out` holds only regular
+    // files and folders.
+    std::size_t outsideFiles = 0;
+    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(outside)) {
+        (void)entry;
+        ++outsideFiles;
+    }
+    if (outsideFiles != 1) fail("merge wrote outside its --out folder");
+    for (const fs::directory_entry& entry : fs::directory_iterator(root))
+        if (entry.path() != shard && entry.path() != out && entry.path() != outside)
+            fail("merge wrote beside its --out folder: " + entry.path().string());
+    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(out)) {
+        const fs::file_status status = entry.symlink_status();
+        if (!fs::is_regular_file(status) && !fs::is_directory(status))
+            fail("merge made something other than a file or folder: " + entry.path().string());
+    }
+}
+
+void runGlob(Input input) {
+    const std::string_view text(reinterpret_cast<const char*>(input.data()), input.size());
+    const std::size_t split = std::min(text.find('\0'), text.size());
+    const std::string_view pattern = text.substr(0, split);
+    const std::string_view name = split < text.size() ? text.substr(split + 1) : std::string_view();
+    try {
+        validate::checkGlob("--only", pattern);
+    } catch (const Error&) {
+    }
+    const bool matches = validate::globMatch(pattern, name);
+    // Identities that hold for any glob: a literal name matches itself, and "*" + pattern
+    // matches whatever pattern matches.
+    if (matches && pattern.size() < validate::kMaxGlobLength &&
+        !validate::globMatch("*" + std::string(pattern), name))
+        fail("*PATTERN missed a name that PATTERN matched");
+}
+
 void runCompare(Input input) {
     constexpr int kMaxSide = 64;
     // Bands smaller than the seeds' 12 rows, so that a pair takes several, the last one short.
@@ -179,8 +257,8 @@ void runCompare(Input input) {
 
 std::span<const Harness> harnesses() {
     static constexpr Harness kHarnesses[] = {
-        {"scene", runScene},   {"obj", runObj},         {"image", runImage},
-        {"report", runReport}, {"compare", runCompare},
+        {"scene", runScene},     {"obj", runObj},     {"image", runImage}, {"report", runReport},
+        {"compare", runCompare}, {"merge", runMerge}, {"glob", runGlob},
     };
     return kHarnesses;
 }

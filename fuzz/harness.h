@@ -32,13 +32,23 @@ void runReport(Input input);
 /// (which must agree with the bands), and drawn as the diff and class maps.
 void runCompare(Input input);
 
+/// `merge` on a shard made from the bytes: records split by NUL bytes, the first report.json's
+/// text, each other `PATH\nCONTENT` (a file of the shard) or `@PATH\nTARGET` (a symbolic link;
+/// the harness itself makes no path with '..'). The shard is read, merged and its files copied as
+/// `stencilref merge` does; a finding is anything written outside the merged folder, or anything
+/// in it but regular files and folders.
+void runMerge(Input input);
+/// The `--only` / `--exclude` matcher: the bytes are a glob, a NUL, a name. checkGlob and
+/// globMatch must neither crash nor hang, and a glob that matches must match with `*` before it.
+void runGlob(Input input);
+
 /// One harness and its target name in scripts/fuzz.sh and fuzz/corpus/, fuzz/regressions/.
 struct Harness {
     const char* target;
     void (*run)(Input);
 };
 
-/// Every harness: scene, obj, image, report, compare.
+/// Every harness: scene, obj, image, report, compare, merge, glob.
 std::span<const Harness> harnesses();
 
 }  // namespace stencilref::fuzz

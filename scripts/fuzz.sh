@@ -4,8 +4,8 @@
 #   scripts/fuzz.sh [-j JOBS] [SECONDS] [TARGET...]   fuzz each TARGET for SECONDS (default 600)
 #   scripts/fuzz.sh --ci [-j JOBS]                    CI: every target for 60 s, all at once
 #   scripts/fuzz.sh --update-corpus [TARGET...]       minimize fuzz/corpus/<target>/ (merge)
-#   scripts/fuzz.sh --build-only                      build the five targets, run nothing
-# Targets: scene, obj, image, report, compare (default: all five). -j runs at most JOBS targets
+#   scripts/fuzz.sh --build-only                      build the seven targets, run nothing
+# Targets: scene, obj, image, report, compare, merge, glob (default: all seven). -j runs at most JOBS targets
 # at a time (default: all at once).
 #
 # A run starts from the repository's corpus, fuzz/corpus/<target>/ (and, outside CI, from the
@@ -21,7 +21,7 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 
-all=(scene obj image report compare)
+all=(scene obj image report compare merge glob)
 mode=run
 seconds=600
 jobs=0

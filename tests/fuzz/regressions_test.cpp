@@ -66,10 +66,11 @@ INSTANTIATE_TEST_SUITE_P(Targets, FuzzRegressionTest,
                              return std::string(param.param.target);
                          });
 
-TEST(FuzzHarnesses, TheTargetsAreTheFiveOfFuzzSh) {
+TEST(FuzzHarnesses, TheTargetsAreTheSevenOfFuzzSh) {
     std::vector<std::string> targets;
     for (const Harness& harness : stencilref::fuzz::harnesses()) targets.push_back(harness.target);
-    EXPECT_EQ(targets, (std::vector<std::string>{"scene", "obj", "image", "report", "compare"}));
+    EXPECT_EQ(targets, (std::vector<std::string>{"scene", "obj", "image", "report", "compare",
+                                                 "merge", "glob"}));
 }
 
 }  // namespace
