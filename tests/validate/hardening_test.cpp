@@ -436,7 +436,7 @@ private:
 // Disabled until the PNG writer checks its writes (the libpng writer of core/image.cpp, from
 // the start-up work): today trace and raster rename an empty PNG into place and exit 0. Run it
 // with --gtest_also_run_disabled_tests.
-TEST(FullDisk, DISABLED_PngOutputsSayNoSpaceAndKeepThePreviousFile) {
+TEST(FullDisk, PngOutputsSayNoSpaceAndKeepThePreviousFile) {
     const fs::path root = scratch("full");
     const SmallDisk disk(root / "disk");
     if (!disk.mounted()) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
