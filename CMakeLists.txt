@@ -60,5 +60,11 @@ endif()
 
 if(STENCILREF_BUILD_TESTS)
     enable_testing()
+    find_package(GTest CONFIG REQUIRED)
+    add_subdirectory(testing)
     add_subdirectory(tests)
 endif()
+
+# Install rules, the CMake package, pkg-config and the Debian package (docs/install.md).
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(StencilrefInstall)

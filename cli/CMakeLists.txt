@@ -10,6 +10,7 @@ add_executable(stencilref
     bench_compare.cpp
     bench_trace.cpp
     bench_scene.cpp
+    bundled.cpp
     outputs.cpp
     progress.cpp
     util.cpp

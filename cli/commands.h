@@ -71,9 +71,10 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options);
 /// stdout) and writes the JSON; returns 0.
 int runRaster(const RasterOptions& options);
 
-/// `stencilref validate SCENE|DIR ... --out DIR [...]`.
+/// `stencilref validate SCENE|DIR ... | --bundled --out DIR [...]`.
 struct ValidateOptions {
     std::vector<std::string> inputs;  ///< scene files and folders
+    bool bundled = false;             ///< also the bundled scenes (cli/bundled.h)
     std::string out;                  ///< the report folder
     int jobs = 0;                     ///< scenes in parallel, 0 = one per core
     int threads = 0;                  ///< cores in all, 0 = every core

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "cli/bundled.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "core/error.h"
@@ -75,8 +76,10 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
         "junit.xml and summary.md to --out. Exit 0 when every scene is as expected, 1 when\n"
         "one is not, 2 when one could not be run (the others still are).");
     sub->add_option("inputs", o.inputs, "Scene files and folders (a folder: its *.json files)")
-        ->required()
         ->type_name("SCENE.json|DIR");
+    sub->add_flag("--bundled", o.bundled,
+                  "Also the scenes installed with stencilref (share/stencilref/scenes; "
+                  "default: off)");
     sub->add_option("--out", o.out, "The report folder (created when missing)")
         ->required()
         ->type_name("DIR");
@@ -123,8 +126,11 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
 }
 
 int runValidate(const ValidateOptions& o) {
+    if (o.inputs.empty() && !o.bundled)
+        throw Error("validate", "expected scene files or folders, or --bundled; got neither");
     validate::SuiteOptions options;
     for (const std::string& input : o.inputs) options.inputs.emplace_back(input);
+    if (o.bundled) options.inputs.push_back(bundledScenesDir());
     options.outDir = o.out;
     options.jobs = o.jobs;
     options.threads = o.threads;

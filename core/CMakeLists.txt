@@ -8,7 +8,7 @@ add_library(stencilref_core
     threads.cpp
 )
 add_library(stencilref::core ALIAS stencilref_core)
-target_include_directories(stencilref_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(stencilref_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_definitions(stencilref_core PRIVATE STENCILREF_VERSION="${STENCILREF_VERSION_STRING}")
 target_link_libraries(stencilref_core
     PUBLIC fmt::fmt glm::glm
