@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command: installs the Debian packages, builds the release preset and runs the whole
-# CTest suite, then builds the asan preset (AddressSanitizer + UBSan) and runs the suite again,
-# then fuzzes every reader for a minute (scripts/fuzz.sh --ci).
+# CTest suite and the install's test (scripts/test-package.sh), then builds the asan preset
+# (AddressSanitizer + UBSan) and runs the suite again, then fuzzes every reader for a minute
+# (scripts/fuzz.sh --ci).
 # Works from any current directory. Exit status: non-zero when anything fails.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -30,6 +31,11 @@ for preset in release asan; do
     bash scripts/build.sh "$preset"
     step "$preset: tests"
     ctest --preset "$preset" -j "$(nproc)"
+    if [ "$preset" = release ]; then
+        # Installed to a temporary prefix, used from tests/package, a project of its own.
+        step "release: install and the consumer project (scripts/test-package.sh)"
+        bash scripts/test-package.sh build/release
+    fi
 done
 # The fuzzers, briefly: every target for 60 s from the repository's corpus, all at once
 # (docs/limits.md, "Fuzzing").

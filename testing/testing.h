@@ -81,7 +81,8 @@ inline ::testing::AssertionResult matches(const std::filesystem::path& reference
     if (config.referenceName == defaults.referenceName) config.referenceName = reference.string();
     if (config.testName == defaults.testName) config.testName = test.string();
     try {
-        return matches(readImage(reference), readImage(test), config);
+        const Image referenceImage = readImage(reference);  // the reference first, always
+        return matches(referenceImage, readImage(test), config);
     } catch (const Error& e) {
         return ::testing::AssertionFailure() << "stencilref: error: " << e.what() << "\n";
     }

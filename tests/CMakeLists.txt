@@ -37,6 +37,7 @@ add_subdirectory(cli)
 add_subdirectory(compare)
 add_subdirectory(validate)
 add_subdirectory(fuzz)
+add_subdirectory(testing)
 
 # End to end, through the example program: on the lecture's demo the stencil rasterizer and the
 # one-level ray-traced reference agree on every pixel within 3/255 (sRGB).
