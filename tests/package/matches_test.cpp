@@ -2,6 +2,7 @@
 // bundled scene matches its reference; with the mirror's stencil mask off it does not, and the
 // failure names the class that scene's expect block predicts (mirror_leak).
 
+#include <cstdio>
 #include <string>
 
 #include <gtest/gtest-spi.h>
@@ -33,6 +34,7 @@ TEST(InstalledStencilref, MatchesPassesTheStencilImageAndNamesTheClassOfTheFaili
     const Image leaking = rasterizer.render(unmasked);
     const ::testing::AssertionResult result = stencilref::testing::matches(reference, leaking);
     EXPECT_FALSE(result);
+    std::printf("the failure's message:\n%s", result.message());
     EXPECT_NE(std::string(result.message()).find("mirror_leak: "), std::string::npos)
         << result.message();
     EXPECT_NONFATAL_FAILURE(EXPECT_TRUE(stencilref::testing::matches(reference, leaking)),
