@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The install's test (docs/install.md): installs a build (default build/release) stripped to a
 # temporary prefix, checks that nothing installed names the source or build tree, runs the
-# installed `stencilref validate --bundled` on one scene, then configures tests/package (a
-# project of its own) against the prefix with CMAKE_PREFIX_PATH, builds it and runs its tests.
+# installed `stencilref validate --bundled` on one scene, configures tests/package (a project of
+# its own) against the prefix with CMAKE_PREFIX_PATH, builds it and runs its tests, then builds
+# the Debian packages (cpack -G DEB) into the temporary folder and prints their Depends.
 # Works from any current directory. Exit status: non-zero when anything fails.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -27,3 +28,11 @@ cmake -S "$root/tests/package" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH=
 grep -F -- "-- stencilref " "$work/configure.log"  # the version and where it was found
 cmake --build "$work/consumer"
 ctest --test-dir "$work/consumer" --output-on-failure
+
+(cd "$build" && cpack -G DEB -B "$work/deb" >"$work/cpack.log") || {
+    cat "$work/cpack.log"
+    exit 1
+}
+for deb in "$work"/deb/*.deb; do
+    echo "$(basename "$deb"): $(stat -c %s "$deb") bytes, $(dpkg-deb -f "$deb" Depends)"
+done

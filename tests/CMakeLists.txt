@@ -55,3 +55,17 @@ add_test(NAME Validate.BundledSuiteIsAsExpectedAndMatchesTheGoldens
                  --out "${STENCILREF_TEST_OUTPUT_DIR}/bundled-suite")
 set_tests_properties(Validate.BundledSuiteIsAsExpectedAndMatchesTheGoldens PROPERTIES
     LABELS validate TIMEOUT 1200)
+
+# validate --bundled from the build tree: the scenes are found beside the executable as they are
+# when installed (cmake/StencilrefInstall.cmake links them there); without scenes or --bundled
+# the command says what it expected.
+add_test(NAME Validate.BundledFindsTheScenesBesideTheExecutable
+         COMMAND stencilref validate --bundled --only mirror-and-shadow
+                 --out "${STENCILREF_TEST_OUTPUT_DIR}/bundled-flag")
+set_tests_properties(Validate.BundledFindsTheScenesBesideTheExecutable PROPERTIES
+    LABELS validate PASS_REGULAR_EXPRESSION "validate: 3 rows: 3 pass, 0 fail, 0 error")
+add_test(NAME Validate.WithoutScenesOrBundledIsAnError
+         COMMAND stencilref validate --out "${STENCILREF_TEST_OUTPUT_DIR}/no-scenes")
+set_tests_properties(Validate.WithoutScenesOrBundledIsAnError PROPERTIES
+    LABELS validate
+    PASS_REGULAR_EXPRESSION "^stencilref: error: validate: expected scene files or folders, or --bundled")
