@@ -11,10 +11,16 @@ set(CPACK_PACKAGE_VENDOR stencilref)
 set(CPACK_PACKAGE_VERSION "${PROJECT_VERSION}")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
     "Pixel-exact checks of stencil-buffer planar mirrors and shadows against a ray tracer")
-set(CPACK_PACKAGE_DESCRIPTION
-    "stencilref renders each scene with the stencil technique (OpenGL 3.3 on OSMesa) and with an\n"
-    "exact Embree ray tracer, compares the two pixel by pixel and names the artifact class of\n"
-    "every difference. `stencilref validate --bundled` runs the bundled suite.")
+string(CONCAT CPACK_COMPONENT_RUNTIME_DESCRIPTION
+    "Pixel-exact checks of stencil-buffer planar mirrors and shadows against a ray tracer\n"
+    "stencilref renders each scene with the stencil technique (OpenGL 3.3 on OSMesa) and with\n"
+    "an exact Embree ray tracer, compares the two pixel by pixel and names the artifact class\n"
+    "of every difference. `stencilref validate --bundled` runs the bundled suite.")
+string(CONCAT CPACK_COMPONENT_DEVELOPMENT_DESCRIPTION
+    "stencilref's libraries, headers, CMake package and pkg-config file\n"
+    "The libraries of stencilref (scenes, both renderers, the comparison and its\n"
+    "diagnosis, the suite) for use from another project: find_package(stencilref CONFIG), and\n"
+    "stencilref::testing, a GoogleTest assertion that prints the diagnosis.")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_GENERATOR DEB)
