@@ -9,8 +9,7 @@
 set(CPACK_PACKAGE_NAME stencilref)
 set(CPACK_PACKAGE_VENDOR stencilref)
 set(CPACK_PACKAGE_VERSION "${PROJECT_VERSION}")
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
-    "Pixel-exact checks of stencil-buffer planar mirrors and shadows against a ray tracer")
+# Each package's description: its first line is the package's summary (Debian policy).
 string(CONCAT CPACK_COMPONENT_RUNTIME_DESCRIPTION
     "Pixel-exact checks of stencil-buffer planar mirrors and shadows against a ray tracer\n"
     "stencilref renders each scene with the stencil technique (OpenGL 3.3 on OSMesa) and with\n"
