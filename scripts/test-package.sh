@@ -13,7 +13,9 @@ trap 'rm -rf "$work"' EXIT
 prefix="$work/prefix"
 
 cmake --install "$build" --prefix "$prefix" --strip >"$work/install.log"
-if grep -rlF -e "$root" -e "$build" "$prefix"; then
+# Absolute paths only: core/error.h's checks keep __FILE__, relative to the build folder
+# ("../../core/image.cpp"; "../../<root>/core/image.cpp" for a build folder outside the tree).
+if grep -rlP "(?<!\.\.)(\Q$root\E|\Q$build\E)" "$prefix"; then
     echo "test-package: the files above name the source or build tree" >&2
     exit 1
 fi
