@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "cli/bundled.h"
 #include "cli/commands.h"
 #include "cli/outputs.h"
 #include "cli/progress.h"
@@ -88,10 +89,12 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
         "junit.xml and summary.md to --out. Exit 0 when every scene is as expected, 1 when\n"
         "one is not, 2 when one could not be run (the others still are).");
     sub->add_option("inputs", o.inputs, "Scene files and folders (a folder: its *.json files)")
-        ->required()
         ->type_name("SCENE.json|DIR");
     sub->add_flag("-r,--recursive", o.recursive,
                   "A folder also stands for the scene files in its subfolders (default: off)");
+    sub->add_flag("--bundled", o.bundled,
+                  "Also the scenes installed with stencilref (share/stencilref/scenes; "
+                  "default: off)");
     sub->add_option("--out", o.out,
                     "The report folder: new, empty or an earlier report, which the run replaces\n"
                     "whole once the new report is complete (created when missing)")
@@ -155,9 +158,12 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
 }
 
 int runValidate(const ValidateOptions& o) {
+    if (o.inputs.empty() && !o.bundled)
+        throw Error("validate", "expected scene files or folders, or --bundled; got neither");
     validate::SuiteOptions options;
     for (const std::string& input : o.inputs) options.inputs.emplace_back(input);
     options.recursive = o.recursive;
+    if (o.bundled) options.inputs.push_back(bundledScenesDir());
     options.jobs = o.jobs;
     options.threads = o.threads;
     if (!o.shard.empty()) options.shard = parseShard(o.shard);

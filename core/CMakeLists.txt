@@ -12,7 +12,7 @@ add_library(stencilref_core
     threads.cpp
 )
 add_library(stencilref::core ALIAS stencilref_core)
-target_include_directories(stencilref_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(stencilref_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 
 # The OpenImageIO plugin (core/detail/oiio_plugin.h): a module loaded with dlopen by the commands
 # that need OpenImageIO. It is looked for at STENCILREF_PLUGIN_RELATIVE_DIR from the running
