@@ -34,7 +34,8 @@ endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
 # OpenImageIO's headers alone, for its inline SIMD and colour functions. Only the OpenImageIO
 # plugin (core/) links the library itself, so that no other command loads it
-# (docs/architecture.md).
+# (docs/architecture.md). Used at build time only: the installed libraries' users need nothing
+# of it, so the libraries link it as $<BUILD_INTERFACE:...>.
 add_library(stencilref_oiio_headers INTERFACE)
 target_include_directories(stencilref_oiio_headers INTERFACE "${_oiio_existing}")
 target_link_libraries(stencilref_oiio_headers INTERFACE Imath::Imath)

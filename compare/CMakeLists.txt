@@ -11,4 +11,4 @@ add_library(stencilref_compare
 add_library(stencilref::compare ALIAS stencilref_compare)
 target_link_libraries(stencilref_compare
     PUBLIC stencilref::core
-    PRIVATE stencilref::oiio_headers TBB::tbb fmt::fmt stencilref::warnings)
+    PRIVATE $<BUILD_INTERFACE:stencilref::oiio_headers> TBB::tbb fmt::fmt stencilref::warnings)

@@ -33,4 +33,4 @@ add_library(stencilref::validate ALIAS stencilref_validate)
 target_link_libraries(stencilref_validate
     PUBLIC stencilref::core stencilref::scenes stencilref::validate_report stencilref::compare
     PRIVATE stencilref::raster stencilref::raytrace nlohmann_json::nlohmann_json
-            stencilref::oiio_headers fmt::fmt TBB::tbb stencilref::warnings)
+            $<BUILD_INTERFACE:stencilref::oiio_headers> fmt::fmt TBB::tbb stencilref::warnings)
