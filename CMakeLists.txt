@@ -21,6 +21,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
+find_package(PNG REQUIRED)
 # Debian 12's OpenImageIO config names /usr/include/opencv4 (from its OpenCV plugin) although
 # libopenimageio-dev does not depend on OpenCV; keep only the include folders that exist.
 get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
@@ -31,6 +32,14 @@ foreach(_dir IN LISTS _oiio_includes)
     endif()
 endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
+# OpenImageIO's headers alone, for its inline SIMD and colour functions. Only the OpenImageIO
+# plugin (core/) links the library itself, so that no other command loads it
+# (docs/architecture.md). Used at build time only: the installed libraries' users need nothing
+# of it, so the libraries link it as $<BUILD_INTERFACE:...>.
+add_library(stencilref_oiio_headers INTERFACE)
+target_include_directories(stencilref_oiio_headers INTERFACE "${_oiio_existing}")
+target_link_libraries(stencilref_oiio_headers INTERFACE Imath::Imath)
+add_library(stencilref::oiio_headers ALIAS stencilref_oiio_headers)
 find_package(embree 3 CONFIG REQUIRED)
 find_package(TBB CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -60,5 +69,11 @@ endif()
 
 if(STENCILREF_BUILD_TESTS)
     enable_testing()
+    find_package(GTest CONFIG REQUIRED)
+    add_subdirectory(testing)
     add_subdirectory(tests)
 endif()
+
+# Install rules, the CMake package, pkg-config and the Debian package (docs/install.md).
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(StencilrefInstall)

@@ -31,6 +31,10 @@ add_library(stencilref_validate_report
     report_text.cpp
     report_thumbnails.cpp
     ${STENCILREF_REPORT_GENERATED}/validate/generated/report_page.h
+    merge_files.cpp
+    report_folder.cpp
+    row_folders.cpp
+    selection.cpp
 )
 target_include_directories(stencilref_validate_report PRIVATE ${STENCILREF_REPORT_GENERATED})
 add_library(stencilref::validate_report ALIAS stencilref_validate_report)
@@ -41,11 +45,14 @@ target_link_libraries(stencilref_validate_report
 # The suite: renders every scene both ways and checks its expectations.
 add_library(stencilref_validate
     expectations.cpp
+    detail/goldens.cpp
+    detail/job_pool.cpp
+    detail/judge.cpp
+    detail/machine.cpp
     suite.cpp
 )
 add_library(stencilref::validate ALIAS stencilref_validate)
 target_link_libraries(stencilref_validate
-    PUBLIC stencilref::core stencilref::scenes stencilref::validate_report
-    PRIVATE stencilref::compare stencilref::raster stencilref::raytrace nlohmann_json::nlohmann_json
-            OpenImageIO::OpenImageIO
-            fmt::fmt TBB::tbb stencilref::warnings)
+    PUBLIC stencilref::core stencilref::scenes stencilref::validate_report stencilref::compare
+    PRIVATE stencilref::raster stencilref::raytrace nlohmann_json::nlohmann_json
+            $<BUILD_INTERFACE:stencilref::oiio_headers> fmt::fmt TBB::tbb stencilref::warnings)

@@ -38,7 +38,8 @@ function seconds(s) {
 }
 
 /// What a row is, for the list, the filter and j/k: "fail", "error", "caught" (a pass whose
-/// comparison failed as the scene expects: a breakage caught) or "pass".
+/// comparison failed as the scene expects: a breakage caught), "pass" or "skip" (`--missing
+/// skip`: the engine rendered no image for it).
 function kind(row) {
     if (row.status !== 'pass') return row.status;
     return row.verdict && row.verdict !== 'pass' && row.expected !== 'pass' ? 'caught' : 'pass';
@@ -47,20 +48,22 @@ const KIND_ORDER = {
     fail: 0,
     error: 1,
     caught: 2,
-    pass: 3
+    pass: 3,
+    skip: 4
 };
 const KIND_WORDS = {
     fail: 'failed',
     error: 'errored',
     caught: 'caught as expected',
-    pass: 'passed'
+    pass: 'passed',
+    skip: 'skipped'
 };
 /// The rows in the order the list shows them: failed, errored, caught as expected, passed;
 /// report order within each. j/k follow the first three groups in this order.
 const order =
     rows.map((r, i) => i)
         .sort((a, b) => (KIND_ORDER[kind(rows[a])] - KIND_ORDER[kind(rows[b])]) || (a - b));
-const worth = (i) => kind(rows[i]) !== 'pass';
+const worth = (i) => kind(rows[i]) !== 'pass' && kind(rows[i]) !== 'skip';
 
 function chip(c) {
     const kindClass = c.expected ? 'expected' : (c.fails ? 'unexpected fails' : 'unexpected');
@@ -122,7 +125,8 @@ const counts = {
     fail: 0,
     error: 0,
     caught: 0,
-    pass: 0
+    pass: 0,
+    skip: 0
 };
 rows.forEach((r) => {
     counts[kind(r)] += 1;
@@ -136,7 +140,8 @@ function renderHeader() {
     overall.textContent = report.status;
     const c = clear($('counts'));
     c.appendChild(document.createTextNode(plural(rows.length, 'row') + ': '));
-    ['fail', 'error', 'caught', 'pass'].forEach((k) => {
+    ['fail', 'error', 'caught', 'pass', 'skip'].forEach((k) => {
+        if (k === 'skip' && counts.skip === 0) return;
         const b =
             el('button', {type: 'button', 'class': 't-' + k, title: 'show only these rows'},
                counts[k] + ' ' + (k === 'caught' ? 'caught as expected' : k));
@@ -841,14 +846,16 @@ function renderInfo() {
     if (!cl.firstChild)
         cl.appendChild(
             el('span', {'class': 'dim'},
-               k === 'error' ? 'none: the row could not be run' : 'no failing pixels'));
+               k === 'error'    ? 'none: the row could not be run' :
+                   k === 'skip' ? 'none: skipped, no test image' :
+                                  'no failing pixels'));
     const table = clear($('d-metrics'));
     const put = (a, b) => {
         const tr = table.appendChild(el('tr'));
         tr.appendChild(el('td', null, a));
         tr.appendChild(el('td', {'class': 'mono'}, b));
     };
-    if (k === 'error' && !row.verdict)
+    if ((k === 'error' || k === 'skip') && !row.verdict)
         put('none', 'the row could not be run');
     else {
         put('mean', fixed(m.meanError, 3));
