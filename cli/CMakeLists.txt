@@ -10,8 +10,10 @@ add_executable(stencilref
     bench_compare.cpp
     bench_trace.cpp
     bench_scene.cpp
+    bundled.cpp
     outputs.cpp
     progress.cpp
+    reproduce.cpp
     util.cpp
 )
 target_link_libraries(stencilref PRIVATE

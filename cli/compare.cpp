@@ -157,7 +157,7 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
                  "Compare images of different scenes or shadow alphas (different sampling is "
                  "never compared) (default: off)");
     addThreadsOption(sub, o.threads, "Worker threads");
-    sub.add_flag("--quiet", o.quiet, "Print only the verdict line (default: off)");
+    sub.add_flag("-q,--quiet", o.quiet, "Print only the verdict line (default: off)");
 }
 
 /// `A` and AOV names with optional tolerances from --channels.
@@ -394,8 +394,7 @@ int runCompare(const CompareOptions& o) {
         if (diffWritten.valid()) diffWritten.get();
     }
     if (!o.json.empty())
-        outputs.stageText(
-            o.json, resultJson(o, config, result, files.reference, files.test).dump(2) + "\n");
+        outputs.stageText(o.json, jsonText(resultJson(o, config, result, files.reference, files.test)));
     outputs.commit();
 
     if (o.json != "-") {

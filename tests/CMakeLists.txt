@@ -9,7 +9,8 @@ set(STENCILREF_TEST_OUTPUT_DIR "${PROJECT_BINARY_DIR}/test-output")
 # `<module>_test`; TIMEOUT applies to each of its tests.
 function(stencilref_add_test module)
     cmake_parse_arguments(PARSE_ARGV 1 arg "" "TIMEOUT" "")
-    set(properties LABELS ${module})
+    # The tests run from tests/<module>/: they find the OpenImageIO plugin by its variable.
+    set(properties LABELS ${module} ENVIRONMENT STENCILREF_PLUGIN_DIR=${STENCILREF_PLUGIN_BUILD_DIR})
     if(arg_TIMEOUT)
         list(APPEND properties TIMEOUT ${arg_TIMEOUT})
     endif()
@@ -37,6 +38,7 @@ add_subdirectory(cli)
 add_subdirectory(compare)
 add_subdirectory(validate)
 add_subdirectory(fuzz)
+add_subdirectory(testing)
 
 # End to end, through the example program: on the lecture's demo the stencil rasterizer and the
 # one-level ray-traced reference agree on every pixel within 3/255 (sRGB), and compare passes
@@ -56,3 +58,17 @@ add_test(NAME Validate.BundledSuiteIsAsExpectedAndMatchesTheGoldens
                  --out "${STENCILREF_TEST_OUTPUT_DIR}/bundled-suite")
 set_tests_properties(Validate.BundledSuiteIsAsExpectedAndMatchesTheGoldens PROPERTIES
     LABELS validate TIMEOUT 1200)
+
+# validate --bundled from the build tree: the scenes are found beside the executable as they are
+# when installed (cmake/StencilrefInstall.cmake links them there); without scenes or --bundled
+# the command says what it expected.
+add_test(NAME Validate.BundledFindsTheScenesBesideTheExecutable
+         COMMAND stencilref validate --bundled --only mirror-and-shadow
+                 --out "${STENCILREF_TEST_OUTPUT_DIR}/bundled-flag")
+set_tests_properties(Validate.BundledFindsTheScenesBesideTheExecutable PROPERTIES
+    LABELS validate PASS_REGULAR_EXPRESSION "validate: 3 rows: 3 pass, 0 fail, 0 error")
+add_test(NAME Validate.WithoutScenesOrBundledIsAnError
+         COMMAND stencilref validate --out "${STENCILREF_TEST_OUTPUT_DIR}/no-scenes")
+set_tests_properties(Validate.WithoutScenesOrBundledIsAnError PROPERTIES
+    LABELS validate
+    PASS_REGULAR_EXPRESSION "^stencilref: error: validate: expected scene files or folders, or --bundled")

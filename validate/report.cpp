@@ -14,6 +14,8 @@ const char* rowStatusName(RowStatus status) {
     switch (status) {
         case RowStatus::Pass:
             return "pass";
+        case RowStatus::Skip:
+            return "skip";
         case RowStatus::Fail:
             return "fail";
         case RowStatus::Error:
@@ -24,7 +26,10 @@ const char* rowStatusName(RowStatus status) {
 
 RowStatus Report::status() const {
     RowStatus worst = RowStatus::Pass;
-    const auto take = [&](RowStatus s) { worst = std::max(worst, s); };
+    // A skipped row says nothing against the run.
+    const auto take = [&](RowStatus s) {
+        worst = std::max(worst, s == RowStatus::Skip ? RowStatus::Pass : s);
+    };
     for (const Row& row : rows) take(row.status);
     for (const GoldenCheck& golden : goldens) take(golden.status);
     return worst;
@@ -33,6 +38,7 @@ RowStatus Report::status() const {
 int Report::exitCode() const {
     switch (status()) {
         case RowStatus::Pass:
+        case RowStatus::Skip:
             return 0;
         case RowStatus::Fail:
             return 1;
@@ -42,7 +48,9 @@ int Report::exitCode() const {
     return 2;
 }
 
-void writeReport(const Report& report, const std::filesystem::path& dir) {
+void writeReport(const Report& given, const std::filesystem::path& dir) {
+    Report report = given;
+    addThumbnails(report, dir);
     const std::pair<const char*, std::string> files[] = {
         {"report.json", reportJson(report)},
         {"index.html", reportHtml(report)},

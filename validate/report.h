@@ -17,18 +17,27 @@ inline constexpr int kReportSchemaVersion = 1;
 /// How one row came out.
 enum class RowStatus {
     Pass,   ///< as the scene expects
+    Skip,   ///< not judged: the engine under test gave no image for the scene (`--missing skip`)
     Fail,   ///< not as the scene expects
     Error,  ///< the row could not be run (bad scene, missing image, timeout, render failure)
 };
-/// "pass", "fail" or "error".
+/// "pass", "skip", "fail" or "error".
 const char* rowStatusName(RowStatus status);
+
+/// An inclusive pixel rectangle, row 0 at the top (compare's BoundingBox).
+struct PixelBox {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+
+    bool operator==(const PixelBox&) const = default;
+};
 
 /// One artifact class's pixels in a row's comparison.
 struct ClassCount {
-    std::string name;        ///< compare's class name ("mirror_leak", ...)
-    std::size_t pixels = 0;  ///< failing pixels of that class
-    bool fails = false;      ///< the class, on its own, fails the verdict (beyond its budget)
-    bool expected = false;   ///< the scene's expectation lists it
+    std::string name;             ///< compare's class name ("mirror_leak", ...)
+    std::size_t pixels = 0;       ///< failing pixels of that class
+    bool fails = false;           ///< the class, on its own, fails the verdict (beyond its budget)
+    bool expected = false;        ///< the scene's expectation lists it
+    std::optional<PixelBox> box;  ///< where its pixels are; nullopt when it has none
 
     bool operator==(const ClassCount&) const = default;
 };
@@ -48,6 +57,13 @@ struct RowMetrics {
     bool operator==(const RowMetrics&) const = default;
 };
 
+/// Smaller copies of a row's four PNGs (relative paths); empty when not made.
+struct ImageCopies {
+    std::string reference, test, diff, classes;
+
+    bool operator==(const ImageCopies&) const = default;
+};
+
 /// The files of a row, relative to the report folder (empty when not made).
 struct RowImages {
     std::string reference;  ///< the reference's sRGB PNG
@@ -56,9 +72,22 @@ struct RowImages {
     std::string classes;    ///< the class map PNG
     std::string referenceExr;
     std::string testExr;
+    /// Small copies for the page's list (writeReport makes them; kThumbnailWidth wide).
+    ImageCopies thumbnails;
+    /// Mid-size copies for the detail view at fit (kPreviewWidth wide, made the same way), so
+    /// that a 4K row's view decodes full images only when zoomed in.
+    ImageCopies previews;
+    int width = 0, height = 0;  ///< the PNGs' size in pixels (0: unknown)
+    double diffScale = 0.0;     ///< the diff map's |reference − test| scale (0: no diff map)
 
     bool operator==(const RowImages&) const = default;
 };
+
+/// The width of the row thumbnails in pixels (their height keeps the aspect ratio). Thumbnails
+/// are made only of images wider than this.
+inline constexpr int kThumbnailWidth = 160;
+/// The width of the detail view's previews in pixels; made only of images wider than this.
+inline constexpr int kPreviewWidth = 1280;
 
 /// One scene × expectation set × variant.
 struct Row {
@@ -131,7 +160,8 @@ struct Report {
     std::string slowestScene;
     double slowestSeconds = 0.0;
 
-    /// Pass when every row and golden check passed; Error when any errored; else Fail.
+    /// Pass when every row and golden check passed or was skipped; Error when any errored; else
+    /// Fail.
     RowStatus status() const;
     /// The exit code: 0 pass, 1 fail, 2 any error.
     int exitCode() const;
@@ -140,8 +170,17 @@ struct Report {
 };
 
 /// Writes index.html, report.json, junit.xml and summary.md into `dir` (which exists); each file
-/// whole or not at all. The row images are already there.
+/// whole or not at all. The row images are already there: first, every row PNG that is there
+/// gets a thumbnail beside it (addThumbnails), and the files name them.
 void writeReport(const Report& report, const std::filesystem::path& dir);
+
+/// Writes a thumbnail beside each of the rows' PNGs that exists under `dir` (`X.png` gets
+/// `X.thumb.png`, kThumbnailWidth wide, and `X.preview.png`, kPreviewWidth wide, when wider)
+/// and records them, and the images' size read from the files,
+/// in the rows. The
+/// reference and test are averaged; the diff and class maps keep each block's brightest pixel,
+/// so that a few failing pixels still show. A PNG that cannot be read gets no thumbnail.
+void addThumbnails(Report& report, const std::filesystem::path& dir);
 
 /// report.json's text (also what writeReport writes).
 std::string reportJson(const Report& report);

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "compare/compare.h"
 #include "core/error.h"
 #include "core/json.h"
 #include "validate/report.h"
@@ -24,27 +25,46 @@ using nlohmann::json;
 namespace {
 
 // Every key of report.json is spelled once, in the field tables below; the writer and the
-// reader walk the same table. A string field marked nullable is null in the file when empty.
+// reader walk the same table. A string field marked nullable is null in the file when empty; a
+// field marked later was added to schema 1 after its first release, so a reader takes a file
+// without it (the member keeps its default).
 
 template <class S, class T>
 struct Field {
     const char* key;
     T S::*member;
     bool nullable = false;
+    bool later = false;
 };
 
 template <class S, class T>
 constexpr Field<S, T> field(const char* key, T S::*member) {
-    return {key, member, false};
+    return {key, member, false, false};
 }
 template <class S>
 constexpr Field<S, std::string> nullable(const char* key, std::string S::*member) {
-    return {key, member, true};
+    return {key, member, true, false};
+}
+template <class S, class T>
+constexpr Field<S, T> later(const char* key, T S::*member) {
+    return {key, member, false, true};
+}
+
+constexpr auto fieldsOf(const PixelBox*) {
+    return std::tuple{field("x0", &PixelBox::x0), field("y0", &PixelBox::y0),
+                      field("x1", &PixelBox::x1), field("y1", &PixelBox::y1)};
 }
 
 constexpr auto fieldsOf(const ClassCount*) {
     return std::tuple{field("name", &ClassCount::name), field("pixels", &ClassCount::pixels),
-                      field("fails", &ClassCount::fails), field("expected", &ClassCount::expected)};
+                      field("fails", &ClassCount::fails), field("expected", &ClassCount::expected),
+                      later("box", &ClassCount::box)};
+}
+
+constexpr auto fieldsOf(const ImageCopies*) {
+    return std::tuple{nullable("reference", &ImageCopies::reference),
+                      nullable("test", &ImageCopies::test), nullable("diff", &ImageCopies::diff),
+                      nullable("classes", &ImageCopies::classes)};
 }
 
 constexpr auto fieldsOf(const RowMetrics*) {
@@ -66,7 +86,12 @@ constexpr auto fieldsOf(const RowImages*) {
                       nullable("diff", &RowImages::diff),
                       nullable("classes", &RowImages::classes),
                       nullable("referenceExr", &RowImages::referenceExr),
-                      nullable("testExr", &RowImages::testExr)};
+                      nullable("testExr", &RowImages::testExr),
+                      later("thumbnails", &RowImages::thumbnails),
+                      later("previews", &RowImages::previews),
+                      later("width", &RowImages::width),
+                      later("height", &RowImages::height),
+                      later("diffScale", &RowImages::diffScale)};
 }
 
 constexpr auto fieldsOf(const Row*) {
@@ -124,6 +149,11 @@ concept Tabled = requires {
 };
 
 template <class T>
+struct IsOptional : std::false_type {};
+template <class T>
+struct IsOptional<std::optional<T>> : std::true_type {};
+
+template <class T>
 json toJson(const T& value);
 
 template <class T>
@@ -143,8 +173,8 @@ json toJson(const T& value) {
         return j;
     } else if constexpr (std::is_same_v<T, RowStatus>) {
         return rowStatusName(value);
-    } else if constexpr (std::is_same_v<T, std::optional<double>>) {
-        return value ? json(*value) : json(nullptr);
+    } else if constexpr (IsOptional<T>::value) {
+        return value ? toJson(*value) : json(nullptr);
     } else if constexpr (requires { value.begin(); } && !std::is_same_v<T, std::string>) {
         json j = json::array();
         for (const auto& item : value) j.push_back(toJson(item));
@@ -192,7 +222,8 @@ public:
         if (!m_value.is_number()) fail("expected a number, got " + shown());
         out = m_value.get<double>();
     }
-    void read(std::optional<double>& out) const {
+    template <class T>
+    void read(std::optional<T>& out) const {
         if (m_value.is_null()) return out.reset();
         read(out.emplace());
     }
@@ -209,9 +240,11 @@ public:
     void read(RowStatus& out) const {
         std::string name;
         read(name);
-        for (const RowStatus s : {RowStatus::Pass, RowStatus::Fail, RowStatus::Error})
+        for (const RowStatus s :
+             {RowStatus::Pass, RowStatus::Skip, RowStatus::Fail, RowStatus::Error})
             if (name == rowStatusName(s)) return void(out = s);
-        fail(fmt::format("expected \"pass\", \"fail\" or \"error\", got {}", shown()));
+        fail(fmt::format("expected \"pass\", \"skip\", \"fail\" or \"error\", got {}",
+                         shown()));
     }
     template <class T>
     void read(std::vector<T>& out) const {
@@ -220,12 +253,15 @@ public:
     }
     template <Tabled T>
     void read(T& out) const {
-        std::apply(
-            [&](const auto&... f) { (((*this)[f.key].readField(out.*f.member, f.nullable)), ...); },
-            fieldsOf(&out));
+        std::apply([&](const auto&... f) { (readKey(f, out.*f.member), ...); }, fieldsOf(&out));
     }
 
 private:
+    template <class F, class T>
+    void readKey(const F& f, T& out) const {
+        if (f.later && m_value.is_object() && !m_value.contains(f.key)) return;
+        (*this)[f.key].readField(out, f.nullable);
+    }
     template <class T>
     void readField(T& out, bool nullable) const {
         if constexpr (std::is_same_v<T, std::string>)
@@ -239,6 +275,19 @@ private:
     const std::string& m_file;
     std::string m_pointer;
 };
+
+/// Compare's classes in order with their class-map colours ("#rrggbb"), for the page: derived,
+/// so written and never read.
+json legendJson() {
+    json legend = json::array();
+    for (int i = 1; i <= compare::kClassCount; ++i) {
+        const auto cls = static_cast<compare::ArtifactClass>(i);
+        const auto c = compare::classColour(cls);
+        legend.push_back({{"name", compare::className(cls)},
+                          {"colour", fmt::format("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])}});
+    }
+    return legend;
+}
 
 std::string readText(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
@@ -255,6 +304,7 @@ std::string reportJson(const Report& report) {
     json j = toJson(report);
     j["status"] = rowStatusName(report.status());
     j["exitCode"] = report.exitCode();
+    j["legend"] = legendJson();
     return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
@@ -299,12 +349,25 @@ void checkSameSettings(const std::vector<Report>& shards) {
     }
 }
 
-/// Every scene file of the suite, in exactly one shard.
+/// Every scene file of the suite, in exactly one shard; no row of a scene outside the suite, and
+/// no row twice.
 void checkCoverage(const std::vector<Report>& shards) {
     std::map<std::string, std::size_t> owner;
+    const std::vector<std::string>& suite = shards.front().settings.scenes;
     for (std::size_t i = 0; i < shards.size(); ++i) {
         std::set<std::string> mine;
-        for (const Row& row : shards[i].rows) mine.insert(row.sceneFile);
+        std::set<std::tuple<std::string, int, std::string>> rows;
+        for (const Row& row : shards[i].rows) {
+            if (std::find(suite.begin(), suite.end(), row.sceneFile) == suite.end())
+                throw Error({}, fmt::format("merge: {} has a row of scene {}, which is not in the "
+                                            "suite",
+                                            shardName(shards[i], i), row.sceneFile));
+            if (!rows.emplace(row.sceneFile, row.set, row.variant).second)
+                throw Error(
+                    {}, fmt::format("merge: {} has the row {} [{}] {} twice",
+                                    shardName(shards[i], i), row.sceneFile, row.set, row.variant));
+            mine.insert(row.sceneFile);
+        }
         for (const std::string& scene : mine) {
             const auto [it, fresh] = owner.emplace(scene, i);
             if (!fresh)

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +11,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "core/image.h"
 
 #include "tests/validate/sample_report.h"
 #include "validate/report.h"
@@ -41,23 +44,23 @@ TEST(ReportHtml, EscapesHostileStrings) {
     EXPECT_EQ(occurrences(html, "<script"), 2u);
     EXPECT_EQ(occurrences(html, "<img src=x"), 0u);
     EXPECT_EQ(occurrences(html, "onerror=alert(1)>"), 0u);
-    EXPECT_NE(
-        html.find("&lt;/script&gt;&lt;img src=x onerror=alert(1)&gt; &quot;q&quot; &#39;a&#39; "
-                  "&amp; ]]&gt; | new\nline"),
-        std::string::npos);
-    EXPECT_EQ(occurrences(html, "\"><script>alert(1)"), 0u);  // the image path, as a URL
-    EXPECT_NE(html.find("diff.png%22%3E%3Cscript%3Ealert%281%29%3C/script%3E.png"),
+    EXPECT_EQ(occurrences(html, "\"><script>alert(1)"), 0u);  // the image path
+    // In the data, the markup characters are \u escapes (the page sets them as text).
+    EXPECT_NE(html.find("\\u003c/script\\u003e\\u003cimg src=x onerror=alert(1)\\u003e"),
               std::string::npos);
 }
 
-TEST(ReportHtml, ScriptDataIsJsonWithoutMarkup) {
-    const std::string data = pageData(reportHtml(hostileReport()));
+TEST(ReportHtml, ScriptDataIsReportJsonWithoutMarkup) {
+    const Report report = hostileReport();
+    const std::string data = pageData(reportHtml(report));
     EXPECT_EQ(data.find_first_of("<>&"), std::string::npos);
+    // One schema: the page's data is report.json's own document.
+    EXPECT_EQ(nlohmann::json::parse(data), nlohmann::json::parse(reportJson(report)));
     const nlohmann::json j = nlohmann::json::parse(data);
     ASSERT_EQ(j["rows"].size(), 3u);
-    EXPECT_EQ(j["rows"][0]["scene"], "broken" + testing::kHostile);  // errors first
-    EXPECT_EQ(j["rows"][1]["status"], "fail");
-    EXPECT_EQ(j["rows"][2]["status"], "pass");
+    EXPECT_EQ(j["rows"][0]["scene"], "broken" + testing::kHostile);  // report order
+    EXPECT_EQ(j["rows"][0]["status"], "error");
+    EXPECT_EQ(j["rows"][2]["status"], "fail");
 }
 
 TEST(ReportHtml, EscapesLineSeparatorsInScriptData) {
@@ -77,19 +80,19 @@ TEST(ReportHtml, SameReportSameBytes) {
     EXPECT_EQ(reportSummary(sampleReport()), reportSummary(sampleReport()));
 }
 
-TEST(ReportHtml, RowsFailuresFirstWithClassColours) {
+TEST(ReportHtml, LegendHasCompareColoursAndNothingFromTheNetwork) {
     const std::string html = reportHtml(sampleReport());
-    const std::size_t error = html.find("<tr class=\"row s-error\"");
-    const std::size_t fail = html.find("<tr class=\"row s-fail\"");
-    const std::size_t pass = html.find("<tr class=\"row s-pass\"");
-    ASSERT_NE(pass, std::string::npos);
-    EXPECT_LT(error, fail);
-    EXPECT_LT(fail, pass);
-    EXPECT_NE(html.find("class=\"chip unexpected fails\" style=\"--c:#00ffff\""),
-              std::string::npos);
-    EXPECT_NE(html.find("class=\"chip expected\" style=\"--c:#ffff00\""), std::string::npos);
-    EXPECT_NE(html.find("src=\"rows/teapot-0-naive/classes.png\""), std::string::npos);
-    EXPECT_EQ(html.find("http"), std::string::npos);  // nothing from the network
+    const nlohmann::json legend = nlohmann::json::parse(pageData(html))["legend"];
+    // The class map's colours (docs/compare.md): mirror_leak cyan, edge yellow.
+    const auto colour = [&](const std::string& name) {
+        for (const auto& c : legend)
+            if (c["name"] == name) return c["colour"].get<std::string>();
+        return std::string();
+    };
+    EXPECT_EQ(colour("mirror_leak"), "#00ffff");
+    EXPECT_EQ(colour("edge"), "#ffff00");
+    EXPECT_EQ(html.find("http"), std::string::npos);       // nothing from the network
+    EXPECT_EQ(html.find("@@REPORT_"), std::string::npos);  // every marker of the page filled
 }
 
 TEST(ReportJunit, OneTestcasePerRowAndGolden) {
@@ -158,6 +161,60 @@ TEST(WriteReport, WritesTheFourFiles) {
     std::size_t files = 0;
     for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++files;
     EXPECT_EQ(files, 4u);  // no temporary left
+    fs::remove_all(dir);
+}
+
+TEST(ReportThumbnails, SmallCopiesKeepALoneFailingPixel) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("stencilref-thumbnails-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir / "rows" / "a");
+    writeImage(Image(640, 480, {0.25f, 0.25f, 0.25f}), dir / "rows/a/reference.png");
+    Image diff(640, 480, {0.0f, 0.0f, 0.0f});
+    for (std::size_t c = 0; c < 3; ++c) diff.at(c, 401, 233) = 1.0f;  // one failing pixel
+    writeImage(diff, dir / "rows/a/diff.png");
+    writeImage(Image(100, 50), dir / "rows/a/test.png");  // narrower than a thumbnail
+    writeImage(Image(640, 480), dir / "outside.png");
+
+    Report report;
+    Row row;
+    row.images.reference = "rows/a/reference.png";
+    row.images.diff = "rows/a/diff.png";
+    row.images.test = "rows/a/test.png";
+    row.images.classes = "rows/a/../../outside.png";  // with .., refused wherever it leads
+    report.rows = {row, row};
+    report.rows[1].images.reference = "rows/a/test.png";
+    writeImage(Image(1400, 70), dir / "rows/a/wide.png");  // wider than a preview
+    report.rows[1].images.diff = "rows/a/wide.png";
+    addThumbnails(report, dir);
+
+    const RowImages& im = report.rows[0].images;
+    EXPECT_EQ(im.thumbnails.reference, "rows/a/reference.thumb.png");
+    EXPECT_EQ(im.thumbnails.diff, "rows/a/diff.thumb.png");
+    EXPECT_EQ(im.thumbnails.test, "");     // 100 px wide: the list shows the image itself
+    EXPECT_EQ(im.thumbnails.classes, "");  // a path with ..: refused
+    EXPECT_FALSE(fs::exists(dir / "outside.thumb.png"));
+    EXPECT_EQ(im.width, 640);  // the first image's size
+    EXPECT_EQ(im.height, 480);
+    EXPECT_EQ(report.rows[1].images.width, 100);
+    EXPECT_EQ(im.previews.diff, "");  // 640 px: the image itself serves the detail view
+    EXPECT_EQ(report.rows[1].images.previews.diff, "rows/a/wide.preview.png");
+    EXPECT_EQ(readImageHeader(dir / "rows/a/wide.preview.png").width, kPreviewWidth);
+    EXPECT_EQ(readImageHeader(dir / "rows/a/wide.preview.png").height, 64);
+
+    const Image reference = readImage(dir / im.thumbnails.reference);
+    ASSERT_EQ(reference.width(), kThumbnailWidth);
+    EXPECT_EQ(reference.height(), 120);
+    EXPECT_NEAR(reference.at(0, 80, 60), 0.25f, 0.01f);  // a uniform image stays uniform
+    // Each thumbnail pixel is a 4 × 4 block: the lone pixel (401, 233) lights block (100, 58)
+    // whole, not at 1/16, and no other.
+    const Image small = readImage(dir / im.thumbnails.diff);
+    float elsewhere = 0.0f;
+    for (int y = 0; y < small.height(); ++y)
+        for (int x = 0; x < small.width(); ++x)
+            if (x != 100 || y != 58) elsewhere = std::max(elsewhere, small.at(1, x, y));
+    EXPECT_FLOAT_EQ(small.at(1, 100, 58), 1.0f);
+    EXPECT_EQ(elsewhere, 0.0f);
     fs::remove_all(dir);
 }
 
