@@ -59,6 +59,7 @@ struct RasterOptions {
     /// Per row of raster::protectionTable(), in its order: whether its --no-... toggle was given.
     std::array<bool, 7> off{};
     int spp = 1;                    ///< samples per pixel
+    int subpixelBits = 0;           ///< emulated sub-pixel bits, 0 = llvmpipe's own
     int threads = 0;                ///< llvmpipe threads, 0 = one per core
     std::string json;               ///< where to write the result as JSON ("-" = stdout), or empty
     std::string dumpPasses;         ///< a folder for the PNGs of every pass, or empty
@@ -122,6 +123,8 @@ struct CompareOptions {
     std::string failPercentText;
     int edgeRadius = 1;
     double edgeBudget = 0.5;
+    /// `--subpixel-bits` as given, empty when not (compare::CompareConfig holds the default).
+    std::string subpixelBitsText;
     std::string channels;  ///< AOV channels to compare, "name[:tolerance],..."
     std::string space = "srgb";
     bool perceptual = false;

@@ -74,6 +74,11 @@ CLI::App* addRasterCommand(CLI::App& app, RasterOptions& options) {
                     "the centre sample)")
         ->check(integerIn(1, scenes::kMaxSpp))
         ->capture_default_str();
+    sub->add_option("--subpixel-bits", options.subpixelBits,
+                    "Emulate a rasterizer with N sub-pixel bits: vertex positions snapped to\n"
+                    "1/2^N pixel (GL requires N >= 4; 0: llvmpipe's own 8 bits)")
+        ->check(integerIn(0, raster::kMaxSubpixelBits))
+        ->capture_default_str();
     addThreadsOption(*sub, options.threads,
                      "llvmpipe threads (sets LP_NUM_THREADS before the context)");
     addMemoryLimitOption(*sub, options.memoryLimit);
@@ -96,6 +101,7 @@ int runRaster(const RasterOptions& options) {
     for (std::size_t k = 0; k < options.off.size(); ++k)
         if (options.off[k]) config.protections.*(protections[k].flag) = false;
     config.spp = options.spp;
+    config.subpixelBits = options.subpixelBits;
     config.threads = options.threads;
     config.dumpPassesDir = options.dumpPasses;
 

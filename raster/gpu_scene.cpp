@@ -3,6 +3,7 @@
 #include "raster/detail/gpu_scene.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -62,6 +63,7 @@ GpuScene::GpuScene(const scenes::Scene& scene)
     m_uniforms.lightVector = m_program.uniform("uLightVector");
     m_uniforms.lightColor = m_program.uniform("uLightColor");
     m_uniforms.aov = m_program.uniform("uAov");
+    m_uniforms.snap = m_program.uniform("uSnap");
     useProgram();
     uploadMeshes();
     uploadTextures();
@@ -157,6 +159,12 @@ void GpuScene::setSceneUniforms() {
         glUniform4fv(m_uniforms.lightVector, GLsizei(vectors.size()), glm::value_ptr(vectors[0]));
         glUniform3fv(m_uniforms.lightColor, GLsizei(colours.size()), glm::value_ptr(colours[0]));
     }
+}
+
+void GpuScene::setSubpixelSnap(int bits) const {
+    const float steps = bits > 0 ? std::ldexp(1.0f, bits) : 0.0f;
+    glUniform3f(m_uniforms.snap, 0.5f * float(m_scene.camera.width),
+                0.5f * float(m_scene.camera.height), steps);
 }
 
 void GpuScene::draw(std::size_t object, const DrawParams& d) const {

@@ -87,11 +87,19 @@ std::string variantName(const Protections& protections);
 /// joined by commas ("no-clip-plane,no-cull-flip"). nullopt for a name that is none of these.
 std::optional<Protections> protectionsFromName(std::string_view name);
 
+/// The most sub-pixel bits RasterConfig::subpixelBits emulates: llvmpipe's own precision, so
+/// more would change nothing.
+inline constexpr int kMaxSubpixelBits = 8;
+
 /// How to rasterize a frame.
 struct RasterConfig {
     /// Which protections are on; the variant's name is derived from them (variantName).
     Protections protections;
     int spp = 1;  ///< samples per pixel (scenes::sampleOffsets), 1..scenes::kMaxSpp
+    /// Emulates a rasterizer with this many sub-pixel bits (GL_SUBPIXEL_BITS; GL requires at
+    /// least 4): the vertex shader rounds every vertex's window position to the nearest
+    /// 1/2^bits pixel. 0 (the default) keeps llvmpipe's own 8 bits; 1..kMaxSubpixelBits.
+    int subpixelBits = 0;
     /// llvmpipe threads (LP_NUM_THREADS), 0 = Mesa's default (one per core); used by rasterize().
     /// Mesa reads it once per process, when the first context is created: later values have no
     /// effect.

@@ -83,7 +83,11 @@ FrameRenderer::~FrameRenderer() { m_context.makeCurrent(); }
 Image FrameRenderer::render(const RasterConfig& config, PassHooks* hooks, bool scenePassOnly) {
     scenes::checkRenderLimits({.spp = config.spp, .maxDepth = 1, .threads = config.threads});
     m_context.makeCurrent();
+    if (config.subpixelBits < 0 || config.subpixelBits > kMaxSubpixelBits)
+        throw Error({}, fmt::format("sub-pixel bits {} is not in 0..{}", config.subpixelBits,
+                                    kMaxSubpixelBits));
     m_gpu.useProgram();
+    m_gpu.setSubpixelSnap(config.subpixelBits);
     std::optional<PassDumper> dumper;
     std::vector<PassHooks*> allHooks;
     if (hooks) allHooks.push_back(hooks);

@@ -58,6 +58,8 @@ public:
 
     /// Makes the surface program the current one.
     void useProgram() const;
+    /// Snaps every vertex's window position to 1/2^bits pixel from now on (0: no snapping).
+    void setSubpixelSnap(int bits) const;
     /// Draws scene object `object` with `params` under the render state already applied.
     void draw(std::size_t object, const DrawParams& params) const;
 
@@ -70,7 +72,7 @@ private:
     /// The surface program's uniform locations.
     struct Uniforms {
         int flatten, clipFromWorld, eyeFromWorld, mirrorPlane, casterPlane, constantColor, color, z,
-            albedo, textured, texture, ambient, lightCount, lightVector, lightColor, aov;
+            albedo, textured, texture, ambient, lightCount, lightVector, lightColor, aov, snap;
     };
 
     void uploadMeshes();

@@ -10,5 +10,6 @@ stencilref_add_test(raster
     raster_test.cpp
     row_order_test.cpp
     shaders_test.cpp
+    subpixel_test.cpp
 )
 target_link_libraries(raster_test PRIVATE stencilref::raster nlohmann_json::nlohmann_json)
