@@ -74,6 +74,7 @@ void to_json(nlohmann::json& j, const DoubleBlendReport& d) {
 void to_json(nlohmann::json& j, const Diagnosis& d) {
     j = {{"classes", d.classes},
          {"notDiagnosable", d.notDiagnosable},
+         {"impossible", d.impossible},
          {"undiagnosedPixels", d.undiagnosedPixels},
          {"doubleBlend", d.doubleBlend},
          {"layers", d.layers}};
@@ -141,6 +142,12 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
         ->type_name("P")
         ->capture_default_str()
         ->check(numberIn(0.0, 100.0));
+    sub.add_option("--subpixel-bits", o.subpixelBitsText,
+                   "The coarsest sub-pixel precision the test's rasterizer may have: positions "
+                   "up to 2^-(N+1) px off are 'edge' within a surface's sub-pixel detail "
+                   "(default: 4, GL's minimum)")
+        ->type_name("N")
+        ->check(integerIn(0, compare::kMaxSubpixelBits));
     sub.add_option("--channels", o.channels,
                    "Also compare these channels: A (like colour) and AOVs, raw, NAME or "
                    "NAME:TOLERANCE, comma-separated, e.g. objectId,Z:0.001 (default: R,G,B only)")
@@ -325,6 +332,7 @@ nlohmann::json resultJson(const CompareOptions& o, const compare::CompareConfig&
           {"failPercent", failPercent},
           {"edgeRadius", config.edgeRadius},
           {"edgeBudget", config.edgeBudget},
+          {"subpixelBits", config.subpixelBits},
           {"force", config.force},
           {"warnAsError", config.warnAsError}}},
         {"metrics", r.metrics},
@@ -353,6 +361,7 @@ int runCompare(const CompareOptions& o) {
     if (!o.failPercentText.empty()) config.failPercent = std::stod(o.failPercentText);
     config.edgeRadius = o.edgeRadius;
     config.edgeBudget = o.edgeBudget;
+    if (!o.subpixelBitsText.empty()) config.subpixelBits = std::stoi(o.subpixelBitsText);
     parseChannels(o.channels, config);
     config.force = o.force;
     config.warnAsError = o.warnAsError;

@@ -65,6 +65,9 @@ void checkConfig(const CompareConfig& c) {
         throw bad(fmt::format("edge budget {} is not in [0, 100]", c.edgeBudget));
     if (c.edgeRadius < 0 || c.edgeRadius > 64)
         throw bad(fmt::format("edge radius {} is not in [0, 64]", c.edgeRadius));
+    if (c.subpixelBits < -1 || c.subpixelBits > kMaxSubpixelBits)
+        throw bad(
+            fmt::format("sub-pixel bits {} is not in -1..{}", c.subpixelBits, kMaxSubpixelBits));
     if (c.threads < 0) throw bad(fmt::format("thread count {} is negative", c.threads));
     for (const ChannelTolerance& ch : c.channels) {
         if (ch.name.empty()) throw bad("an empty channel name");
@@ -83,13 +86,6 @@ std::size_t budgetPixels(double percent, std::size_t pixels) {
 /// A percentage the user gave, exactly (formatNumber): a budget of 0.15 % is not "0.2 %".
 std::string percentText(double percent) { return formatNumber(percent) + " %"; }
 
-/// Whether `cls` fails the verdict without a budget of its own.
-bool hasNoBudget(ArtifactClass cls) {
-    return cls == ArtifactClass::Nonfinite || cls == ArtifactClass::MirrorLeak ||
-           cls == ArtifactClass::DoubleBlend || cls == ArtifactClass::ShadowOverhang ||
-           cls == ArtifactClass::FalseShadow;
-}
-
 /// Decides status and reason from the metrics and the classes.
 void decideVerdict(CompareResult& r, const CompareConfig& c) {
     const Metrics& m = r.metrics;
@@ -99,7 +95,7 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
         const Diagnosis& d = r.diagnosis;
         const auto count = [&](ArtifactClass cls) { return d.of(cls).pixels; };
         for (int k = 1; k <= kClassCount; ++k)
-            if (const auto cls = ArtifactClass(k); hasNoBudget(cls) && count(cls) > 0)
+            if (const auto cls = ArtifactClass(k); detail::hasNoBudget(cls) && count(cls) > 0)
                 failures.push_back(fmt::format("{} {}", count(cls), className(cls)));
         const std::size_t edgeBudget = budgetPixels(c.edgeBudget, m.pixels);
         if (count(ArtifactClass::Edge) > edgeBudget)
@@ -140,6 +136,11 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
     if (!failures.empty()) {
         r.status = Status::Fail;
         r.reason = fmt::format("pixels: {}", fmt::join(failures, "; "));
+        // A set-up mistake that explains most of the difference comes first: the artifact
+        // classes of a wrongly set-up image mislead.
+        if (!r.hints.empty())
+            r.reason = fmt::format("set-up mismatch: {}; secondary, the classes: {}",
+                                   r.hints.front(), r.reason);
         return;
     }
     if (m.pixelsOverWarn > 0) {
@@ -177,6 +178,12 @@ const char* statusName(Status status) {
 }
 
 namespace detail {
+
+bool hasNoBudget(ArtifactClass cls) {
+    return cls == ArtifactClass::Nonfinite || cls == ArtifactClass::MirrorLeak ||
+           cls == ArtifactClass::DoubleBlend || cls == ArtifactClass::ShadowOverhang ||
+           cls == ArtifactClass::FalseShadow;
+}
 
 void forEachRow(int height, int threads, const std::function<void(int)>& body) {
     const auto run = [&] {
@@ -241,7 +248,7 @@ std::vector<ArtifactClass> failingClasses(const CompareResult& result,
         const auto cls = ArtifactClass(k);
         std::size_t count = d.of(cls).pixels;
         bool fails = false;
-        if (hasNoBudget(cls))
+        if (detail::hasNoBudget(cls))
             fails = count > 0;
         else if (cls == ArtifactClass::Edge)
             fails = count > edgeBudget;
@@ -362,6 +369,8 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
         d.state = pass.state.get();
         d.shadowAlpha = result.provenance.shadowAlpha;
         result.diagnosis = detail::diagnose(d, classMap);
+        for (const NotDiagnosable& n : result.diagnosis.impossible)
+            result.notes.push_back(fmt::format("{} cannot occur: {}", className(n.cls), n.reason));
     } else {
         if (missing.size() < 5)
             result.notes.push_back(fmt::format("{} has only some of the AOVs (no {}): no diagnosis",
@@ -375,7 +384,8 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
 
     if (config.perceptual)
         result.perceptual = detail::measurePerceptual(reference, test, config.threads);
-    if (wantsHints(result.metrics)) result.hints = findHints(reference, test, config);
+    // Hints at any failing share: a set-up mistake may show on a few pixels only.
+    if (result.metrics.pixelsOverFail > 0) result.hints = findHints(reference, test, config);
 
     detail::fillPercentiles(result.metrics, pass, config.threads);
     decideVerdict(result, config);

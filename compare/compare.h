@@ -56,6 +56,9 @@ const char* className(ArtifactClass cls);
 /// The class's colour in the class map, sRGB 8-bit; None is black.
 std::array<std::uint8_t, 3> classColour(ArtifactClass cls);
 
+/// The largest CompareConfig::subpixelBits: beyond it the tolerance is nil anyway.
+inline constexpr int kMaxSubpixelBits = 16;
+
 /// How to compare. Defaults are the documented ones (docs/compare.md).
 struct CompareConfig {
     Space space = Space::Srgb;
@@ -72,6 +75,11 @@ struct CompareConfig {
     int edgeRadius = 1;
     /// Share of the image (percent) that `edge` pixels may cover.
     double edgeBudget = 0.5;
+    /// The coarsest sub-pixel precision (GL_SUBPIXEL_BITS) the test's rasterizer may have:
+    /// positions up to 2^-(bits+1) pixel off are tolerated as `edge` where the reference has
+    /// detail finer than a pixel (docs/compare.md). Default GL's minimum, 4; each bit more
+    /// halves the tolerance; 0..kMaxSubpixelBits.
+    int subpixelBits = 4;
     /// Also compare A (raw, thresholds as for colour).
     bool compareAlpha = false;
     /// AOV channels compared raw; each must exist in both images.
@@ -183,6 +191,9 @@ struct Diagnosis {
     /// One entry per class in order (Nonfinite .. Other).
     std::array<ClassResult, kClassCount> classes{};
     std::vector<NotDiagnosable> notDiagnosable;
+    /// Classes that cannot occur in the scene (mirror_leak without a mirror), and why: they are
+    /// decided (none), not undiagnosable.
+    std::vector<NotDiagnosable> impossible;
     /// `other` pixels that a class that could not be diagnosed might have explained: these have
     /// no budget.
     std::size_t undiagnosedPixels = 0;

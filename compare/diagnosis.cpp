@@ -19,6 +19,7 @@
 
 #include "compare/detail/pixels.h"
 #include "core/aov.h"
+#include "core/image.h"
 
 namespace stencilref::compare::detail {
 
@@ -27,6 +28,10 @@ namespace {
 /// Linear luminance below which the reference's shade is too dark to tell a shadow factor by
 /// (8-bit quantisation alone moves it by several percent there): k comes from the AOVs then.
 constexpr float kMinSignal = 0.01f;
+/// Where the test is at least this bright (linear; sRGB 10/255), half an 8-bit step is at most
+/// 5 % of its value, which moves k by less than 0.1 for alpha up to 0.6: a darker reference's
+/// shade is then told by the test's precision, and the reference's own is exact.
+constexpr float kMinTestSignal = 0.003f;
 /// How far the estimated number of shadow layers may lie from a whole number.
 constexpr double kLayerTolerance = 0.25;
 /// A shadow scales every channel alike: each channel may stray this much (relative) from the
@@ -37,6 +42,14 @@ constexpr float kChromaSlack = 0.004f;
 constexpr double kDepthJump = 0.05;
 /// The stencil AOV's receiver-id bits (bits 3..6, the stencil table of docs/architecture.md).
 constexpr unsigned kStencilReceiverBits = 0x78;
+/// The sub-pixel precision at and below which a test may show any value of the reference's
+/// neighbourhood where the reference has detail finer than a pixel: GL's minimum.
+constexpr int kFullEnvelopeBits = 4;
+/// The most pixels within the edge radius that may fail besides a pixel inside the positional
+/// envelope: speckle is scattered, an artifact is an area.
+constexpr int kScatteredFailures = 2;
+/// Half an 8-bit step, the precision of a PNG screenshot.
+constexpr float kHalfStep = 0.5f / 255.0f;
 /// k above this is counted in the histogram's last bin.
 constexpr int kMaxLayers = 64;
 
@@ -73,6 +86,11 @@ struct ShadowDecision {
     bool fromLuminance = false;
 };
 
+/// The share of the neighbourhood's range a test with `bits` sub-pixel bits may reach
+/// (Classifier::withinEnvelope): all of it at GL's minimum of 4 bits and below, half for each
+/// bit more, as each bit halves the position error.
+float envelopeScale(int bits) { return std::min(1.0f, std::ldexp(1.0f, kFullEnvelopeBits - bits)); }
+
 class Classifier {
 public:
     Classifier(const DiagnosisInput& in)
@@ -82,9 +100,13 @@ public:
           m_encoder(in.config->space),
           m_fail(float(in.config->failThreshold / 255.0)),
           m_radius(in.config->edgeRadius),
+          m_envelopeScale(envelopeScale(in.config->subpixelBits)),
           m_ref(aovPlanes(*in.reference)),
           m_test(aovPlanes(*in.test)),
           m_virtuals(virtualImages(*in.reference)) {
+        const std::size_t pixels = std::size_t(m_width) * std::size_t(m_height);
+        m_mirrorsInView = !m_virtuals.empty() || std::any_of(m_ref.mirror, m_ref.mirror + pixels,
+                                                             [](float m) { return m != 0.0f; });
         if (in.shadowAlpha && *in.shadowAlpha > 0.0 && *in.shadowAlpha < 1.0) {
             m_alphaValid = true;
             m_logKeep = std::log(1.0 - *in.shadowAlpha);
@@ -100,33 +122,48 @@ public:
     ArtifactClass classify(int x, int y, std::uint16_t& undecided, ShadowDecision& shadow) const {
         const std::size_t i = index(x, y);
         if (m_in.state[i] & kNonfinite) return ArtifactClass::Nonfinite;
-        if (nearDiscontinuity(x, y) && matchesBothWays(x, y)) return ArtifactClass::Edge;
+        if (nearDiscontinuity(x, y) &&
+            (matchesBothWays(x, y) || withinEnvelope(x, y) || thinFeature(x, y)))
+            return ArtifactClass::Edge;
 
         const bool inMirror = m_ref.mirror[i] != 0.0f;
+        // A test that says it shows a mirror where the reference has none has the mirror's
+        // outline elsewhere: that is no leak and no shadow.
+        if (!inMirror && m_test.mirror && m_test.mirror[i] != 0.0f) return ArtifactClass::Other;
         if (!inMirror) {
             if (m_test.bounces) {
                 if (m_test.bounces[i] > 0.0f) return ArtifactClass::MirrorLeak;
             } else if (hasVirtuals()) {
                 if (showsVirtualImage(i)) return ArtifactClass::MirrorLeak;
-            } else {
+            } else if (m_mirrorsInView) {
                 undecided |= bit(ArtifactClass::MirrorLeak);
             }
         } else {
-            if (!m_test.objectId) {
-                undecided |= bit(ArtifactClass::ReflectionMismatch);
-                return ArtifactClass::Other;
-            }
-            const bool sameReceiver =
-                m_ref.receiver[i] != 0.0f && m_test.objectId[i] == m_ref.objectId[i];
+            // Without the test's objectId, colour alone decides: a receiver pixel of the
+            // reference that darkens or brightens by whole shadow layers gets its shadow class,
+            // anything else inside a mirror is reflection_mismatch, which has a budget.
+            const bool sameReceiver = m_ref.receiver[i] != 0.0f &&
+                                      (!m_test.objectId || m_test.objectId[i] == m_ref.objectId[i]);
             if (!sameReceiver) return ArtifactClass::ReflectionMismatch;
         }
+        // The test's own AOVs are evidence: where it shows another object than the reference
+        // (objectId) or another receiver state, no shadow class of the reference's surface
+        // applies; the difference is the surface's outline.
+        if (!inMirror && ((m_test.objectId && m_test.objectId[i] != m_ref.objectId[i]) ||
+                          (m_test.receiver && m_test.receiver[i] != m_ref.receiver[i])))
+            return ArtifactClass::Other;
 
         shadow = decideShadow(i, inMirror);
+        if (inMirror && !shadow.decided) return ArtifactClass::ReflectionMismatch;
         undecided |= shadow.missing;
         if (shadow.cls != ArtifactClass::None) return shadow.cls;
         if (!shadow.decided) return ArtifactClass::Other;
         return inMirror ? ArtifactClass::ReflectionMismatch : ArtifactClass::Other;
     }
+
+    /// Whether the reference shows a mirror or has a virtual image: otherwise no reflection is
+    /// drawn in view, and mirror_leak cannot occur.
+    bool mirrorsInView() const { return m_mirrorsInView; }
 
 private:
     std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(m_width) + x; }
@@ -138,18 +175,23 @@ private:
         return m_encoder.encode(m_in.testColour.load(i));
     }
 
-    /// Whether the reference changes between neighbouring pixels a and b: another object,
-    /// mirror, receiver or shadow state, a depth jump, or a colour step over the fail threshold
-    /// (texel seams, which no AOV marks).
-    bool discontinuity(std::size_t a, std::size_t b) const {
+    /// Whether the reference's AOVs change between pixels a and b: another object, mirror,
+    /// receiver or shadow state, or a depth jump.
+    bool surfaceChanges(std::size_t a, std::size_t b) const {
         if (m_ref.objectId[a] != m_ref.objectId[b] || m_ref.mirror[a] != m_ref.mirror[b] ||
             m_ref.receiver[a] != m_ref.receiver[b] || m_ref.shadow[a] != m_ref.shadow[b])
             return true;
         const float za = m_ref.z[a], zb = m_ref.z[b];
-        if (za != zb) {
-            if (std::isinf(za) || std::isinf(zb)) return true;
-            if (std::abs(double(za) - double(zb)) > kDepthJump * std::min(za, zb)) return true;
-        }
+        if (za == zb) return false;
+        if (std::isinf(za) || std::isinf(zb)) return true;
+        return std::abs(double(za) - double(zb)) > kDepthJump * std::min(za, zb);
+    }
+
+    /// Whether the reference changes between neighbouring pixels a and b: another object,
+    /// mirror, receiver or shadow state, a depth jump, or a colour step over the fail threshold
+    /// (texel seams, which no AOV marks).
+    bool discontinuity(std::size_t a, std::size_t b) const {
+        if (surfaceChanges(a, b)) return true;
         return colourDistance(encodedRef(a), encodedRef(b), m_in.referenceColour.count) > m_fail;
     }
 
@@ -198,6 +240,70 @@ private:
         return refFound && testFound;
     }
 
+    /// The positional tolerance: whether the test at (x, y) lies, channel by channel, within
+    /// the envelope of the reference around it. A rasterizer with N sub-pixel bits samples the
+    /// surface up to 2^-(N+1) pixel from the reference's point; where the reference changes by
+    /// more than the fail threshold between pixel centres (texture detail finer than a pixel),
+    /// its value between them is unknown, and the shifted sample may show any value the
+    /// reference takes within the edge radius. The envelope is that range, scaled about the
+    /// pixel's own value by min(1, 2^(4 - N)), widened by the fail threshold.
+    bool withinEnvelope(int x, int y) const {
+        if (m_envelopeScale <= 0.0f) return false;
+        const std::size_t p = index(x, y);
+        const simd::vfloat4 centre = encodedRef(p), tst = encodedTest(p);
+        simd::vfloat4 lo = centre, hi = centre;
+        int failingNeighbours = 0;
+        const int x0 = std::max(0, x - m_radius), x1 = std::min(m_width - 1, x + m_radius);
+        const int y0 = std::max(0, y - m_radius), y1 = std::min(m_height - 1, y + m_radius);
+        for (int qy = y0; qy <= y1; ++qy)
+            for (int qx = x0; qx <= x1; ++qx) {
+                const std::size_t q = index(qx, qy);
+                // One surface only: an outline moves by at most the position error, which the
+                // two-way search already tolerates; a missing object is never an envelope.
+                if (surfaceChanges(p, q)) return false;
+                // A position error scatters failures over the detail; an artifact covers an
+                // area, whose pixels fail with their neighbours.
+                if (q != p && (m_in.state[q] & kFailing) &&
+                    ++failingNeighbours > kScatteredFailures)
+                    return false;
+                const simd::vfloat4 v = encodedRef(q);
+                lo = simd::min(lo, v);
+                hi = simd::max(hi, v);
+            }
+        if (!(maxLane(hi - lo, m_in.referenceColour.count) > m_fail)) return false;
+        const simd::vfloat4 scale(m_envelopeScale), slack(m_fail);
+        const simd::vfloat4 low = centre + scale * (lo - centre) - slack;
+        const simd::vfloat4 high = centre + scale * (hi - centre) + slack;
+        for (int c = 0; c < m_in.referenceColour.count; ++c)
+            if (!(tst[c] >= low[c] && tst[c] <= high[c])) return false;
+        return true;
+    }
+
+    /// A feature thinner than a pixel (a spout's tip, a silhouette's corner) appears or
+    /// vanishes at a pixel when positions move by a fraction of one: the test then shows what
+    /// the reference shows next to it. A failing pixel with few failing pixels around it
+    /// (kScatteredFailures), within the edge radius of a change of surface, whose test value
+    /// occurs in the reference within the radius, is such an edge; the other half of the
+    /// two-way search (the reference's value in the test) is what a vanished thin feature
+    /// lacks.
+    bool thinFeature(int x, int y) const {
+        const std::size_t p = index(x, y);
+        const simd::vfloat4 tst = encodedTest(p);
+        const int x0 = std::max(0, x - m_radius), x1 = std::min(m_width - 1, x + m_radius);
+        const int y0 = std::max(0, y - m_radius), y1 = std::min(m_height - 1, y + m_radius);
+        bool surface = false, found = false;
+        int failing = 0;
+        for (int qy = y0; qy <= y1; ++qy)
+            for (int qx = x0; qx <= x1; ++qx) {
+                const std::size_t q = index(qx, qy);
+                if (q == p) continue;
+                if ((m_in.state[q] & kFailing) && ++failing > kScatteredFailures) return false;
+                surface = surface || surfaceChanges(p, q);
+                found = found || agree(tst, encodedRef(q), p, q, false);
+            }
+        return surface && found;
+    }
+
     /// Whether the test at i shows one of the reference's virtual images: that image differs
     /// from the reference there, and the test lies less than half as far from it.
     bool showsVirtualImage(std::size_t i) const {
@@ -220,13 +326,20 @@ private:
         const simd::vfloat4 ref = m_in.referenceColour.load(i);
         const simd::vfloat4 tst = m_in.testColour.load(i);
         const float lumRef = luminance(ref), lumTest = luminance(tst);
-        if (!(lumRef >= kMinSignal) || !(lumTest > 0.0f)) return std::nullopt;
+        if (!strongSignal(lumRef, lumTest)) return std::nullopt;
         const float ratio = lumTest / lumRef;
         for (int c = 0; c < 3; ++c)
             if (std::abs(tst[c] - ratio * ref[c]) >
                 kChromaTolerance * ratio * ref[c] + kChromaSlack)
                 return std::nullopt;
         return std::log(double(ratio)) / m_logKeep;
+    }
+
+    /// Whether the luminances are bright enough to take their ratio (kMinSignal,
+    /// kMinTestSignal).
+    static bool strongSignal(float lumRef, float lumTest) {
+        return lumTest > 0.0f && lumRef > 0.0f &&
+               (lumRef >= kMinSignal || lumTest >= kMinTestSignal);
     }
 
     static bool wholeAtLeast(double k, int least) {
@@ -239,13 +352,70 @@ private:
     /// shadow factor: a mirror pixel adds the mirror's own shaded surface to the reflection, so
     /// a reflected shadow blended twice is darker by less than (1 − alpha).
     ShadowDecision decideShadow(std::size_t i, bool inMirror) const {
+        ShadowDecision d = decideShadowClass(i, inMirror);
+        // The test's own shadow is evidence over the colour: a pixel it says is unshadowed
+        // took no shadow layer, one it says is shadowed did not lose its shadow.
+        if (m_test.shadow && d.cls != ArtifactClass::None) {
+            const bool testShadowed = m_test.shadow[i] != 0.0f;
+            if (d.cls == ArtifactClass::MissingShadow ? testShadowed : !testShadowed)
+                d = ShadowDecision{};
+        }
+        return d;
+    }
+
+    /// Where the signal is weak: the number of extra layers over every value an 8-bit sRGB
+    /// test could have stood for (half a step either way; conservative for a float test). When
+    /// no whole number in that range (within kLayerTolerance) is a shadow class, none explains
+    /// the pixel; when all of them give one class, it is that class; otherwise nullopt.
+    std::optional<ShadowDecision> quantisedShadow(std::size_t i, bool receiver,
+                                                  bool inShadow) const {
+        if (!m_alphaValid) return std::nullopt;
+        const simd::vfloat4 ref = m_in.referenceColour.load(i);
+        const simd::vfloat4 tst = m_in.testColour.load(i);
+        const float lumRef = luminance(ref);
+        if (!(lumRef > 0.0f)) return std::nullopt;
+        simd::vfloat4 lo = tst, hi = tst;
+        for (int c = 0; c < 3; ++c) {
+            const float srgb = linearToSrgb(std::clamp(tst[c], 0.0f, 1.0f));
+            lo[c] = srgbToLinear(std::max(0.0f, srgb - kHalfStep));
+            hi[c] = srgbToLinear(std::min(1.0f, srgb + kHalfStep));
+        }
+        const double fewest = std::log(double(luminance(hi)) / lumRef) / m_logKeep;
+        const double most = luminance(lo) > 0.0f
+                                ? std::log(double(luminance(lo)) / lumRef) / m_logKeep
+                                : double(kMaxLayers);
+        const int n0 = int(std::ceil(fewest - kLayerTolerance));
+        const int n1 = std::min(kMaxLayers, int(std::floor(most + kLayerTolerance)));
+        ShadowDecision d;
+        bool first = true;
+        for (int n = n0; n <= n1; ++n) {
+            ShadowDecision c;
+            c.fromLuminance = true;
+            if (inShadow) {
+                if (n >= 1) c.cls = ArtifactClass::DoubleBlend, c.k = n + 1;
+                if (n <= -1) c.cls = ArtifactClass::MissingShadow;
+            } else if (receiver) {
+                if (n >= 2) c.cls = ArtifactClass::DoubleBlend, c.k = n;
+                if (n == 1) c.cls = ArtifactClass::FalseShadow;
+            } else if (n >= 1) {
+                c.cls = ArtifactClass::ShadowOverhang;
+            }
+            if (n == 0 || (!first && c.cls != d.cls)) return std::nullopt;
+            if (first) d = c;
+            first = false;
+        }
+        return d;  // no whole number at all: cls None, decided
+    }
+
+    /// decideShadow before the test's `shadow` is heard.
+    ShadowDecision decideShadowClass(std::size_t i, bool inMirror) const {
         ShadowDecision d;
         const bool receiver = m_ref.receiver[i] != 0.0f;
         const bool inShadow = receiver && m_ref.shadow[i] != 0.0f;
         const simd::vfloat4 ref = m_in.referenceColour.load(i);
         const simd::vfloat4 tst = m_in.testColour.load(i);
         const bool darker = luminance(tst) < luminance(ref);
-        const bool signal = m_alphaValid && luminance(ref) >= kMinSignal;
+        const bool signal = m_alphaValid && strongSignal(luminance(ref), luminance(tst));
         const std::optional<double> k = extraLayers(i);
 
         if (inShadow) {
@@ -270,8 +440,10 @@ private:
                     d.decided = false, d.missing = bit(ArtifactClass::DoubleBlend);
                 return d;
             }
+            if (const auto q = quantisedShadow(i, receiver, inShadow)) return *q;
+            // Darker it could be blended again, brighter it could have lost its shadow.
             d.decided = false;
-            d.missing = bit(ArtifactClass::DoubleBlend) | bit(ArtifactClass::MissingShadow);
+            d.missing = bit(darker ? ArtifactClass::DoubleBlend : ArtifactClass::MissingShadow);
             return d;
         }
         // A lit receiver pixel darkened by two or more layers was blended more than once: the
@@ -298,6 +470,8 @@ private:
             if (m_test.shadow[i] != 0.0f && darker) d.cls = darkening;
             return d;
         }
+        if (!darker) return d;  // brighter: no darkening class explains it
+        if (const auto q = quantisedShadow(i, receiver, inShadow)) return *q;
         d.decided = false;
         d.missing = bit(darkening);
         return d;
@@ -308,12 +482,55 @@ private:
     Encoder m_encoder;
     float m_fail;
     int m_radius;
+    float m_envelopeScale;  ///< 0: no positional tolerance
     AovPlanes m_ref, m_test;
     std::vector<VirtualImage> m_virtuals;
+    bool m_mirrorsInView = false;
     bool m_alphaValid = false;
     double m_logKeep = 0.0;  ///< ln(1 − alpha) < 0
 };
 
+/// Without the test's `bounces`, the reflection passes' shadow drawn beyond the mirror's outline
+/// darkens what is there like one shadow layer, and reads as false_shadow. It lies on the
+/// leaked reflection of its receiver: false_shadow pixels connected (8-neighbours) to a
+/// mirror_leak pixel, directly or through other such pixels, are reflected content outside
+/// the mirror, and so mirror_leak. Row order, one thread: the result does not depend on the
+/// thread count.
+void reflectedShadowsAreLeaks(int width, int height, std::vector<ArtifactClass>& classMap,
+                              Diagnosis& d) {
+    std::vector<std::size_t> stack;
+    for (std::size_t i = 0; i < classMap.size(); ++i)
+        if (classMap[i] == ArtifactClass::MirrorLeak) stack.push_back(i);
+    if (stack.empty() || d.of(ArtifactClass::FalseShadow).pixels == 0) return;
+    std::size_t moved = 0;
+    while (!stack.empty()) {
+        const std::size_t i = stack.back();
+        stack.pop_back();
+        const int x = int(i % std::size_t(width)), y = int(i / std::size_t(width));
+        for (int qy = std::max(0, y - 1); qy <= std::min(height - 1, y + 1); ++qy)
+            for (int qx = std::max(0, x - 1); qx <= std::min(width - 1, x + 1); ++qx) {
+                const std::size_t q = std::size_t(qy) * std::size_t(width) + std::size_t(qx);
+                if (classMap[q] != ArtifactClass::FalseShadow) continue;
+                classMap[q] = ArtifactClass::MirrorLeak;
+                stack.push_back(q);
+                ++moved;
+            }
+    }
+    if (moved == 0) return;
+    for (const ArtifactClass cls : {ArtifactClass::MirrorLeak, ArtifactClass::FalseShadow}) {
+        ClassResult& c = d.classes[slot(cls)];
+        c.pixels = 0;
+        c.box.reset();
+        for (std::size_t i = 0; i < classMap.size(); ++i) {
+            if (classMap[i] != cls) continue;
+            const int x = int(i % std::size_t(width)), y = int(i / std::size_t(width));
+            if (!c.box) c.box = BoundingBox{x, y, x, y};
+            BoundingBox& b = *c.box;
+            b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y1 = y;
+            ++c.pixels;
+        }
+    }
+}
 }  // namespace
 
 std::vector<std::string> missingDiagnosisAovs(const std::vector<std::string>& channels) {
@@ -332,6 +549,9 @@ Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMa
     const AovPlanes& test = classifier.test();
     const bool layerReport = test.stencil && ref.shadowLayers && test.shadowLayers;
 
+    std::uint16_t noBudgetBits = 0;
+    for (int k = 1; k <= kClassCount; ++k)
+        if (hasNoBudget(ArtifactClass(k))) noBudgetBits |= bit(ArtifactClass(k));
     classMap.assign(pixels, ArtifactClass::None);
     std::vector<RowPartial> rows(static_cast<std::size_t>(height));
     forEachRow(height, in.config->threads, [&](int y) {
@@ -362,7 +582,9 @@ Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMa
             const std::size_t s = slot(cls);
             grow(row.boxes[s], row.counts[s], x, y);
             ++row.counts[s];
-            if (cls == ArtifactClass::Other && undecided) ++row.undiagnosed;
+            // Undiagnosed only where a class without a budget might have explained it: one
+            // with a budget (missing_shadow) could not have failed the verdict by itself.
+            if (cls == ArtifactClass::Other && (undecided & noBudgetBits)) ++row.undiagnosed;
             if (cls == ArtifactClass::DoubleBlend) {
                 ++row.histogram[std::size_t(std::clamp(shadow.k, 0, kMaxLayers))];
                 ++(shadow.fromLuminance ? row.fromLuminance : row.fromShadowLayers);
@@ -407,6 +629,8 @@ Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMa
     for (std::size_t k = 0; k < histogram.size(); ++k)
         if (histogram[k]) d.doubleBlend.histogram[int(k)] = histogram[k];
     if (layerReport) d.layers = layers;
+    if (!test.bounces && classifier.hasVirtuals())
+        reflectedShadowsAreLeaks(width, height, classMap, d);
 
     DoubleBlendReport& db = d.doubleBlend;
     db.alpha = in.shadowAlpha;
@@ -421,15 +645,16 @@ Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMa
     const auto add = [&](ArtifactClass cls, std::string reason) {
         d.notDiagnosable.push_back({cls, std::move(reason)});
     };
-    if (!test.bounces && !classifier.hasVirtuals())
-        add(ArtifactClass::MirrorLeak,
-            fmt::format("the test has no {} channel and the reference no virtual<id> images",
-                        aov::kBounces));
-    if (!test.objectId)
-        add(ArtifactClass::ReflectionMismatch,
-            fmt::format("the test has no {} channel, so a mirror pixel cannot be told to show "
-                        "the reference's receiver",
-                        aov::kObjectId));
+    if (!test.bounces && !classifier.hasVirtuals()) {
+        if (classifier.mirrorsInView())
+            add(ArtifactClass::MirrorLeak,
+                fmt::format("the test has no {} channel and the reference no virtual<id> images",
+                            aov::kBounces));
+        else
+            d.impossible.push_back({ArtifactClass::MirrorLeak,
+                                    "the reference shows no mirror and has no virtual<id> image: "
+                                    "no reflection is drawn in view"});
+    }
     const std::string dark = fmt::format(
         "where the reference is darker than linear luminance {}, the test has no {} channel",
         kMinSignal, aov::kShadow);

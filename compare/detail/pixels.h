@@ -121,6 +121,9 @@ enum PixelState : std::uint8_t {
     kFailing = kFails | kNonfinite,
 };
 
+/// Whether `cls` fails the verdict without a budget of its own (docs/compare.md, the verdict).
+bool hasNoBudget(ArtifactClass cls);
+
 /// Runs `body(y)` for every row y in [0, height) on up to `threads` workers (0 = all cores).
 /// Rows are independent, so results combined afterwards in row order do not depend on the
 /// thread count.

@@ -286,6 +286,43 @@ TEST(Diagnosis, AMissingEdgeIsNotEdge) {
     EXPECT_EQ(r.status, Status::Fail);
 }
 
+/// Texture detail finer than a pixel on the receiver's lit strip x 0..59, y 57..63: a checker
+/// of the lit colour and 0.7 times it.
+void checker(Image& image) {
+    for (int y = 57; y <= 63; ++y)
+        for (int x = 0; x <= 59; ++x)
+            if ((x + y) % 2) fillColour(image, {x, y, x, y}, scaled(Frame::kLit, 0.7f));
+}
+
+TEST(Diagnosis, ScatteredPixelsWithinTheTexturesRangeAreEdgeAtFourSubpixelBits) {
+    const Frame f;
+    Image ref = f.ref, test = f.test(true);
+    checker(ref);
+    checker(test);
+    // Three isolated pixels show a value between the checker's two: a texel sampled 1/32 px off.
+    for (const int x : {20, 30, 40}) fillColour(test, {x, 60, x, 60}, scaled(Frame::kLit, 0.85f));
+    EXPECT_TRUE(onlyClass(compare(ref, test, {}), ArtifactClass::Edge, 3));
+    // At 8 bits the position error is 16 times smaller, and so is the envelope.
+    CompareConfig precise;
+    precise.subpixelBits = 8;
+    const CompareResult r = compare(ref, test, precise);
+    EXPECT_EQ(count(r, ArtifactClass::Edge), 0u) << counts(r);
+    // Outside the range (darker than both) it is no position error.
+    Image dark = test;
+    for (const int x : {20, 30, 40}) fillColour(dark, {x, 60, x, 60}, scaled(Frame::kLit, 0.3f));
+    EXPECT_EQ(count(compare(ref, dark, {}), ArtifactClass::Edge), 0u);
+}
+
+TEST(Diagnosis, AnAreaWithinTheTexturesRangeIsNoPositionError) {
+    const Frame f;
+    Image ref = f.ref, test = f.test(true);
+    checker(ref);
+    checker(test);
+    fillColour(test, {20, 58, 23, 61}, scaled(Frame::kLit, 0.85f));  // 16 pixels together
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_LT(count(r, ArtifactClass::Edge), 8u) << counts(r);  // at most the block's corners
+}
+
 TEST(Diagnosis, EdgesBeyondTheEdgeBudgetFail) {
     const Frame f;
     Image test = f.test(true);
@@ -302,6 +339,7 @@ TEST(Diagnosis, ShadowBeyondTheReceiverIsShadowOverhang) {
     const Frame f;
     Image test = f.test(true);
     fillColour(test, {62, 44, 64, 49}, scaled(Frame::kSky, 0.5f));
+    fill(test, aov::kShadow, {62, 44, 64, 49}, 1);  // the test's own AOV agrees with its colour
     const CompareResult r = compare(f.ref, test, {});
     EXPECT_TRUE(onlyClass(r, ArtifactClass::ShadowOverhang, 18)) << counts(r);
     EXPECT_EQ(r.status, Status::Fail);
@@ -311,6 +349,7 @@ TEST(Diagnosis, ShadowWhereTheReferenceIsLitIsFalseShadow) {
     const Frame f;
     Image test = f.test(true);
     fillColour(test, {44, 58, 49, 61}, scaled(Frame::kLit, 0.5f));
+    fill(test, aov::kShadow, {44, 58, 49, 61}, 1);
     const CompareResult r = compare(f.ref, test, {});
     EXPECT_TRUE(onlyClass(r, ArtifactClass::FalseShadow, 24)) << counts(r);
     EXPECT_EQ(r.status, Status::Fail);
@@ -322,6 +361,7 @@ TEST(Diagnosis, TwoLayersWhereTheReferenceIsLitAreDoubleBlendNotFalseShadow) {
     const Frame f;
     Image test = f.test(true);
     fillColour(test, {44, 58, 49, 61}, scaled(Frame::kLit, 0.25f));  // (1 − α)² · lit
+    fill(test, aov::kShadow, {44, 58, 49, 61}, 1);
     const CompareResult r = compare(f.ref, test, {});
     EXPECT_TRUE(onlyClass(r, ArtifactClass::DoubleBlend, 24)) << counts(r);
     EXPECT_EQ(r.diagnosis.doubleBlend.histogram, (std::map<int, std::size_t>{{2, 24}}));
@@ -331,6 +371,7 @@ TEST(Diagnosis, LitWhereTheReferenceIsInShadowIsMissingShadow) {
     const Frame f;
     Image test = f.test(true);
     fillColour(test, {12, 52, 13, 53}, Frame::kLit);
+    fill(test, aov::kShadow, {12, 52, 13, 53}, 0);
     const CompareResult r = compare(f.ref, test, {});
     EXPECT_TRUE(onlyClass(r, ArtifactClass::MissingShadow, 4)) << counts(r);
     // 4 pixels of 6144 are within the 0.1 % budget (6 pixels) of the classes without their own.
@@ -394,18 +435,114 @@ TEST(Diagnosis, InsideAMirrorTheSameObjectWronglyShadedIsReflectionMismatch) {
     EXPECT_TRUE(onlyClass(r, ArtifactClass::ReflectionMismatch, 16)) << counts(r);
 }
 
-TEST(Diagnosis, InsideAMirrorWithoutTheTestsObjectIdIsUndiagnosed) {
+TEST(Diagnosis, InsideAMirrorAScreenshotsWrongPixelIsReflectionMismatchNotUndiagnosed) {
+    // Without the test's objectId: every class a mirror pixel can have but the shadow classes
+    // has a budget, and colour shows no shadow factor here (green on a red reflection).
     const Frame f;
     Image test = f.test(false);
     fillColour(test, {70, 10, 73, 13}, {0.1f, 0.6f, 0.1f});
     const CompareResult r = compare(f.ref, test, {});
-    EXPECT_TRUE(onlyClass(r, ArtifactClass::Other, 16)) << counts(r);
-    EXPECT_EQ(r.diagnosis.undiagnosedPixels, 16u);
-    bool named = false;
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::ReflectionMismatch, 16)) << counts(r);
+    EXPECT_EQ(r.diagnosis.undiagnosedPixels, 0u);
+    CompareConfig generous;
+    generous.failPercent = 1.0;  // 61 pixels of 6144
+    EXPECT_EQ(compare(f.ref, test, generous).status, Status::Warn);
+}
+
+TEST(Diagnosis, InsideAMirrorAScreenshotsDoubledReflectedShadowIsDoubleBlendByColour) {
+    const Frame f;
+    Image test = f.test(false);
+    fillColour(test, Frame::kMirrorShadow, scaled(Frame::kMirrorLit, 0.25f));
+    const CompareResult r = compare(f.ref, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::DoubleBlend, Frame::kMirrorShadow.area())) << counts(r);
+}
+
+TEST(Diagnosis, WithoutAMirrorInViewMirrorLeakCannotOccurAndStrayPixelsHaveABudget) {
+    const Frame f;
+    Image ref = f.ref, test = f.test(false);
+    Image bare(ref.width(), ref.height());  // no virtual channels, and the mirror painted sky
+    for (const std::string& name : ref.channelNames())
+        if (!name.starts_with("virtual")) {
+            const std::size_t c = bare.addChannel(name);
+            std::copy(ref.channel(name).begin(), ref.channel(name).end(), bare.channel(c).begin());
+        }
+    bare.metadata() = ref.metadata();
+    for (Image* im : {&bare, &test}) fillColour(*im, Frame::kMirror, Frame::kSky);
+    fill(bare, aov::kMirror, Frame::kMirror, 0);
+    fill(bare, aov::kObjectId, Frame::kMirror, 0);
+    fill(bare, aov::kReceiver, Frame::kMirror, 0);
+    fill(bare, aov::kShadow, Frame::kMirror, 0);
+    fill(bare, aov::kZ, Frame::kMirror, std::numeric_limits<float>::infinity());
+    fillColour(test, {40, 4, 42, 5}, {0.9f, 0.9f, 0.1f});  // six stray pixels in the sky
+    const CompareResult r = compare(bare, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::Other, 6)) << counts(r);
+    EXPECT_EQ(r.diagnosis.undiagnosedPixels, 0u);
     for (const NotDiagnosable& n : r.diagnosis.notDiagnosable)
-        named = named || n.cls == ArtifactClass::ReflectionMismatch;
-    EXPECT_TRUE(named);
-    EXPECT_EQ(r.status, Status::Fail);
+        EXPECT_NE(n.cls, ArtifactClass::MirrorLeak);
+    ASSERT_EQ(r.diagnosis.impossible.size(), 1u);
+    EXPECT_EQ(r.diagnosis.impossible[0].cls, ArtifactClass::MirrorLeak);
+    EXPECT_EQ(r.status, Status::Warn) << r.reason;  // 6 pixels, within 0.1 % of 6144
+}
+
+TEST(Diagnosis, APixelTheTestSaysIsUnshadowedIsNoShadowClass) {
+    const Frame f;
+    Image test = f.test(true);
+    const Rect sky = {20, 26, 27, 29};  // off the receiver, darkened like one shadow layer
+    fillColour(test, sky, scaled(Frame::kSky, 0.5f));
+    Image shadowed = test;
+    fill(shadowed, aov::kShadow, sky, 1);
+    EXPECT_TRUE(onlyClass(compare(f.ref, shadowed, {}), ArtifactClass::ShadowOverhang, 32));
+    const CompareResult r = compare(f.ref, test, {});  // the test's shadow says 0 there
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::Other, 32)) << counts(r);
+    // Lit where the test says it drew its shadow: not a missing shadow either.
+    Image lit = f.test(true);
+    fillColour(lit, {12, 44, 19, 47}, Frame::kLit);
+    const CompareResult m = compare(f.ref, lit, {});
+    EXPECT_TRUE(onlyClass(m, ArtifactClass::Other, 32)) << counts(m);
+}
+
+TEST(Diagnosis, WhereTheTestShowsAnotherSurfaceNoShadowClassApplies) {
+    const Frame f;
+    Image test = f.test(true);
+    const Rect sky = {20, 26, 27, 29};
+    fillColour(test, sky, scaled(Frame::kSky, 0.5f));
+    fill(test, aov::kShadow, sky, 1);
+    fill(test, aov::kObjectId, sky, 2);  // the test says the caster is drawn there
+    EXPECT_TRUE(onlyClass(compare(f.ref, test, {}), ArtifactClass::Other, 32));
+    Image receiver = f.test(true);
+    fillColour(receiver, sky, scaled(Frame::kSky, 0.5f));
+    fill(receiver, aov::kShadow, sky, 1);
+    fill(receiver, aov::kReceiver, sky, 1);  // a receiver's outline a little off
+    EXPECT_TRUE(onlyClass(compare(f.ref, receiver, {}), ArtifactClass::Other, 32));
+    Image mirror = f.test(true);
+    fillColour(mirror, {90, 6, 91, 57}, Frame::kMirrorCaster);
+    fill(mirror, aov::kMirror, {90, 6, 91, 57}, 1);  // the mirror two columns wider
+    const CompareResult r = compare(f.ref, mirror, {});
+    EXPECT_EQ(count(r, ArtifactClass::MirrorLeak), 0u) << counts(r);
+}
+
+TEST(Diagnosis, AReflectedShadowBeyondTheMirrorIsMirrorLeak) {
+    // A screenshot with the mirror stencil off: the reflected caster leaks at the virtual
+    // image's place, and the reflection's shadow, drawn beside it on the lit receiver, darkens
+    // it like one layer. Both are reflected content outside the mirror.
+    const Frame f;
+    Image ref = f.ref;
+    const std::size_t vr = *ref.findChannel(aov::virtualChannel(3, 'R'));
+    const Rect leak = {44, 30, 51, 37}, shadow = {44, 38, 51, 41};
+    for (int y = leak.y0; y <= leak.y1; ++y)
+        for (int x = leak.x0; x <= leak.x1; ++x)
+            for (std::size_t c = 0; c < 3; ++c) ref.at(vr + c, x, y) = Frame::kMirrorCaster[c];
+    Image test = f.test(false);
+    fillColour(test, leak, Frame::kMirrorCaster);
+    fillColour(test, shadow, scaled(Frame::kLit, 0.5f));
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_EQ(count(r, ArtifactClass::MirrorLeak), std::size_t(leak.area() + shadow.area()))
+        << counts(r);
+    EXPECT_EQ(count(r, ArtifactClass::FalseShadow), 0u) << counts(r);
+    // Apart from any leak it stays a false shadow.
+    Image alone = f.test(false);
+    fillColour(alone, shadow, scaled(Frame::kLit, 0.5f));
+    EXPECT_TRUE(onlyClass(compare(ref, alone, {}), ArtifactClass::FalseShadow, 32));
 }
 
 TEST(Diagnosis, NonfiniteComesBeforeEveryOtherClass) {
@@ -520,11 +657,37 @@ TEST(Diagnosis, WhereTheSignalIsWeakTheTestsShadowTellsFalseAndMissingShadows) {
     EXPECT_EQ(count(r, ArtifactClass::MissingShadow), 8u) << counts(r);
 }
 
-TEST(Diagnosis, WhereTheSignalIsWeakAScreenshotIsUndiagnosed) {
+TEST(Diagnosis, WhereTheSignalIsWeakAScreenshotIsJudgedWithinItsEightBitPrecision) {
+    // 0.0005 is sRGB 1.65/255: any value of its 8-bit step is 0.008 · 0.5^k for k in 3.6..4.5,
+    // so four extra layers on a lit receiver: double_blend.
     DarkFrame f;
     Image test = DarkFrame::make(false);
     fillColour(test, {4, 1, 7, 2}, {0.0005f, 0.0005f, 0.0005f});
     const CompareResult r = compare(f.ref, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::DoubleBlend, 8)) << counts(r);
+    EXPECT_EQ(r.diagnosis.doubleBlend.histogram, (std::map<int, std::size_t>{{4, 8}}));
+    // 0.0028 is 0.35 times the reference, even at the ends of its step: no whole layer count,
+    // so no shadow class, and `other` with the budget.
+    Image odd = DarkFrame::make(false);
+    fillColour(odd, {4, 1, 7, 2}, {0.0028f, 0.0028f, 0.0028f});
+    const CompareResult o = compare(f.ref, odd, {});
+    EXPECT_TRUE(onlyClass(o, ArtifactClass::Other, 8)) << counts(o);
+    EXPECT_EQ(o.diagnosis.undiagnosedPixels, 0u);
+}
+
+TEST(Diagnosis, WhereEvenEightBitPrecisionCannotTellAScreenshotIsUndiagnosed) {
+    // A lit receiver at 0.0003 shown black: half a step (0.00015) is one layer, black any
+    // number: false_shadow or double_blend, which colour cannot tell.
+    DarkFrame f;
+    Image ref = f.ref;
+    fillColour(ref, {0, 0, 15, 5}, {0.0003f, 0.0003f, 0.0003f});
+    Image test = DarkFrame::make(false);
+    fillColour(test, {0, 0, 15, 5}, {0.0003f, 0.0003f, 0.0003f});
+    fillColour(test, {4, 1, 7, 2}, {0.0f, 0.0f, 0.0f});
+    CompareConfig linear;
+    linear.space = Space::Linear;  // in sRGB 0.0003 to 0 is under the fail threshold
+    linear.failThreshold = 0.05;
+    const CompareResult r = compare(ref, test, linear);
     EXPECT_TRUE(onlyClass(r, ArtifactClass::Other, 8)) << counts(r);
     EXPECT_EQ(r.diagnosis.undiagnosedPixels, 8u);
     EXPECT_EQ(r.status, Status::Fail);

@@ -1,6 +1,7 @@
 // Hints for engine images and the advisory perceptual metric. Each test image is made from the
 // reference by one set-up mistake, computed here from its definition, and the hint must name it.
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "compare/compare.h"
+#include "core/aov.h"
 #include "core/image.h"
 
 namespace stencilref::compare {
@@ -113,6 +115,132 @@ TEST(Hints, NoHintWhenTheImagesNearlyAgree) {
     Image test = ref;
     for (int x = 0; x < 20; ++x) test.at(0, x, 3) += 0.2f;
     EXPECT_TRUE(compare(ref, test, {}).hints.empty());
+}
+
+TEST(Hints, AHorizontallyFlippedImageIsNamed) {
+    const Image ref = reference();
+    const Image test = render([](double u, double v) { return std::pair{kW - u, v}; });
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("flipped horizontally"), std::string::npos) << firstHint(r);
+}
+
+TEST(Hints, AFlippedImageFailsAsASetUpMismatchFirst) {
+    const Image ref = reference();
+    const Image test = render([](double u, double v) { return std::pair{u, kH - v}; });
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_EQ(r.status, Status::Fail);
+    EXPECT_EQ(r.reason.rfind("set-up mismatch: the test matches far better flipped vertically", 0),
+              0u)
+        << r.reason;
+}
+
+TEST(Hints, TheVerticalFovUsedAsTheHorizontalOneIsNamed) {
+    const Image ref = reference();
+    // A horizontal fov equal to the scene's vertical one: everything aspect = 4/3 times larger.
+    const double aspect = double(kW) / kH;
+    const Image test = render([aspect](double u, double v) {
+        return std::pair{kW / 2.0 + (u - kW / 2.0) / aspect, kH / 2.0 + (v - kH / 2.0) / aspect};
+    });
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("the vertical field of view used as the horizontal one"),
+              std::string::npos)
+        << firstHint(r);
+}
+
+/// A frame lit by a smooth white light: textured (texel values `texel`) on the left two thirds,
+/// untextured (albedo 0.5, 0.4, 0.3) on the right. `undecoded` takes each texel's sRGB value for
+/// its linear one, as an engine that samples an sRGB texture as linear does.
+Image litTexture(bool undecoded) {
+    Image im(kW, kH);
+    std::mt19937 random(9);
+    std::uniform_real_distribution<float> unit(0.05f, 0.9f);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            const float light = float(0.5 + 0.4 * std::sin(x / 40.0) * std::cos(y / 30.0));
+            const std::array<float, 3> tint = {1.0f, 1.0f, 0.95f};
+            const std::array<float, 3> albedo = {0.5f, 0.4f, 0.3f};
+            const float t = unit(random);  // one grey-green texel per pixel
+            const std::array<float, 3> texel = {t * 0.8f, t, t * 0.6f};
+            for (std::size_t c = 0; c < 3; ++c) {
+                float a = x < 2 * kW / 3 ? texel[c] : albedo[c];
+                if (undecoded && x < 2 * kW / 3) a = linearToSrgb(a);
+                im.at(c, x, y) = a * light * tint[c];
+            }
+        }
+    return im;
+}
+
+TEST(Hints, TexturesNotDecodedFromSrgbAreNamed) {
+    const CompareResult r = compare(litTexture(false), litTexture(true), {});
+    ASSERT_FALSE(r.hints.empty());
+    EXPECT_NE(firstHint(r).find("textures' texels decoded from sRGB"), std::string::npos)
+        << firstHint(r);
+    for (const std::string& hint : r.hints)  // the whole image's curve does not explain it
+        EXPECT_EQ(hint.find("once more"), std::string::npos) << hint;
+}
+
+TEST(Hints, SrgbEncodedTwiceIsNotTakenForUndecodedTextures) {
+    const Image ref = litTexture(false);
+    Image test = ref;
+    for (std::size_t c = 0; c < 3; ++c)
+        for (float& v : test.channel(c)) v = linearToSrgb(v);
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_NE(firstHint(r).find("decoded from sRGB once more"), std::string::npos) << firstHint(r);
+    for (const std::string& hint : r.hints)
+        EXPECT_EQ(hint.find("textures"), std::string::npos) << hint;
+}
+
+/// The pattern on a receiver that covers the frame, in shadow (alpha 0.5) at x 20..99,
+/// y 20..69, with the AOVs the shadow hint reads and the shadow alpha in the metadata; the
+/// shadowed pixels darkened by `darkening` instead of the alpha.
+Image shadowFrame(double darkening) {
+    Image im = reference();
+    const std::size_t mirror = im.addChannel(aov::kMirror);
+    const std::size_t receiver = im.addChannel(aov::kReceiver);
+    const std::size_t shadow = im.addChannel(aov::kShadow);
+    (void)mirror;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            im.at(receiver, x, y) = 1.0f;
+            if (x < 20 || x > 99 || y < 20 || y > 69) continue;
+            im.at(shadow, x, y) = 1.0f;
+            for (std::size_t c = 0; c < 3; ++c) im.at(c, x, y) *= float(1.0 - darkening);
+        }
+    im.metadata()[aov::kMetaShadowAlpha] = "0.5";
+    return im;
+}
+
+TEST(Hints, AShadowAlphaMultipliedInTwiceIsNamed) {
+    // Straight alpha blended as premultiplied: the shadow darkens by alpha² = 0.25.
+    const CompareResult r = compare(shadowFrame(0.5), shadowFrame(0.25), {});
+    EXPECT_NE(firstHint(r).find("alpha multiplied in twice"), std::string::npos) << firstHint(r);
+}
+
+TEST(Hints, AShadowBlendedTwiceIsNoSetUpHint) {
+    // (1 - alpha)^2: the shadow blended twice, which is the double_blend class.
+    const CompareResult r = compare(shadowFrame(0.5), shadowFrame(0.75), {});
+    for (const std::string& hint : r.hints)
+        EXPECT_EQ(hint.find("shadows"), std::string::npos) << hint;
+}
+
+TEST(Hints, NoHintOnScatteredSpeckle) {
+    // A correct image with speckle, as a coarser rasterizer leaves in minified textures: 0.4 %
+    // of the pixels off by 8/255 either way.
+    const Image ref = reference();
+    Image test = ref;
+    std::mt19937 random(3);
+    std::uniform_int_distribution<int> px(0, kW * kH - 1);
+    for (int k = 0; k < kW * kH / 250; ++k) {
+        const int i = px(random);
+        const float sign = (k % 2) ? 1.0f : -1.0f;
+        for (std::size_t c = 0; c < 3; ++c) {
+            float& v = test.channel(c)[std::size_t(i)];
+            v = srgbToLinear(std::clamp(linearToSrgb(v) + sign * 8.0f / 255.0f, 0.0f, 1.0f));
+        }
+    }
+    const CompareResult r = compare(ref, test, {});
+    ASSERT_GT(r.metrics.pixelsOverFail, 0u);
+    EXPECT_TRUE(r.hints.empty()) << firstHint(r);
 }
 
 TEST(Perceptual, YeesMetricIsReportedButNeverDecides) {
