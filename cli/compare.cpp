@@ -72,12 +72,9 @@ void to_json(nlohmann::json& j, const DoubleBlendReport& d) {
 }
 
 void to_json(nlohmann::json& j, const Diagnosis& d) {
-    j = {{"classes", d.classes},
-         {"notDiagnosable", d.notDiagnosable},
-         {"impossible", d.impossible},
-         {"undiagnosedPixels", d.undiagnosedPixels},
-         {"doubleBlend", d.doubleBlend},
-         {"layers", d.layers}};
+    j = {{"classes", d.classes},         {"notDiagnosable", d.notDiagnosable},
+         {"impossible", d.impossible},   {"undiagnosedPixels", d.undiagnosedPixels},
+         {"doubleBlend", d.doubleBlend}, {"layers", d.layers}};
 }
 
 }  // namespace stencilref::compare
