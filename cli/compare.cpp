@@ -419,10 +419,10 @@ int runCompare(const CompareOptions& o) {
             outputs.stageImage(compare::makeClassMap(reference, result), o.classMap);
         if (diffWritten.valid()) diffWritten.get();
     } else if (compare::wantsHints(result.metrics)) {
-        // Differing nearly everywhere: worth reading both whole once more for the hints.
-        result.hints =
-            compare::findHints(readImage(o.reference, scenes::kMaxImageSide, "image"),
-                               readImage(o.test, scenes::kMaxImageSide, "image"), config);
+        // Pixels fail: worth reading both whole once more for the hints.
+        compare::setHints(
+            result, compare::findHints(readImage(o.reference, scenes::kMaxImageSide, "image"),
+                                       readImage(o.test, scenes::kMaxImageSide, "image"), config));
     }
     if (!o.json.empty())
         outputs.stageText(o.json,

@@ -24,10 +24,6 @@ namespace stencilref::compare {
 
 namespace {
 
-/// The share of the image, in percent, above which the hints are looked for: a set-up mistake
-/// makes the test differ nearly everywhere.
-constexpr double kHintFailPercent = 10.0;
-
 struct ClassInfo {
     ArtifactClass cls;
     const char* name;
@@ -136,11 +132,6 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
     if (!failures.empty()) {
         r.status = Status::Fail;
         r.reason = fmt::format("pixels: {}", fmt::join(failures, "; "));
-        // A set-up mistake that explains most of the difference comes first: the artifact
-        // classes of a wrongly set-up image mislead.
-        if (!r.hints.empty())
-            r.reason = fmt::format("set-up mismatch: {}; secondary, the classes: {}",
-                                   r.hints.front(), r.reason);
         return;
     }
     if (m.pixelsOverWarn > 0) {
@@ -327,8 +318,15 @@ std::vector<ArtifactClass> genericClassMap(const std::uint8_t* state, std::size_
 
 }  // namespace
 
-bool wantsHints(const Metrics& m) {
-    return double(m.pixelsOverFail) > kHintFailPercent / 100.0 * double(m.pixels);
+bool wantsHints(const Metrics& m) { return m.pixelsOverFail > 0; }
+
+void setHints(CompareResult& r, std::vector<std::string> hints) {
+    r.hints = std::move(hints);
+    // A set-up mistake that explains most of the difference comes first: the artifact classes
+    // of a wrongly set-up image mislead.
+    if (r.status == Status::Fail && !r.hints.empty())
+        r.reason = fmt::format("set-up mismatch: {}; secondary, the classes: {}", r.hints.front(),
+                               r.reason);
 }
 
 ImageHeader headerOf(const Image& image) {
@@ -384,11 +382,12 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
 
     if (config.perceptual)
         result.perceptual = detail::measurePerceptual(reference, test, config.threads);
-    // Hints at any failing share: a set-up mistake may show on a few pixels only.
-    if (result.metrics.pixelsOverFail > 0) result.hints = findHints(reference, test, config);
+    std::vector<std::string> hints;
+    if (wantsHints(result.metrics)) hints = findHints(reference, test, config);
 
     detail::fillPercentiles(result.metrics, pass, config.threads);
     decideVerdict(result, config);
+    setHints(result, std::move(hints));
     return result;
 }
 

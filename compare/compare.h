@@ -299,13 +299,18 @@ private:
     std::unique_ptr<Impl> m_impl;
 };
 
-/// Whether so many pixels fail (over 10 %) that a set-up mistake is likely: compare() then adds
-/// the hints; a BandComparison's user may call findHints.
+/// Whether any pixel fails, so that a set-up mistake may explain it: compare() then adds the
+/// hints; a BandComparison's user may call findHints and setHints.
 bool wantsHints(const Metrics& metrics);
+
+/// Sets the hints of `result` (decided without them); a failing verdict's reason then begins
+/// with `set-up mismatch: ` and the first hint, the classes following as secondary.
+void setHints(CompareResult& result, std::vector<std::string> hints);
 
 /// One line per set-up mistake that makes the test match the reference far better when
 /// corrected: flipped vertically, linear stored as sRGB or the reverse, half a pixel off,
-/// another field of view or aspect ratio. compare() adds them when over 10 % of pixels fail.
+/// another field of view or aspect ratio, undecoded textures, another shadow blend. compare()
+/// adds them whenever a pixel fails.
 std::vector<std::string> findHints(const Image& reference, const Image& test,
                                    const CompareConfig& config);
 

@@ -85,10 +85,11 @@ public:
         }
     };
     Share share(const Lookup& ref, const Lookup& test, bool smoothOnly,
-                const Explains& explains = {}) const {
+                const Explains& explains = {}, const Explains& include = {}) const {
         Share s;
         for (const Sample& p : m_samples) {
             if (smoothOnly && !p.smooth) continue;
+            if (include && !include(p.x, p.y)) continue;
             ++s.total;
             const auto r = ref(p.x, p.y), t = test(p.x, p.y);
             if (!r || !t) continue;
@@ -338,11 +339,19 @@ std::vector<Candidate> hintCandidates(const Image& reference, const Image& test,
     candidates.push_back(decoded);
     // Textures not decoded: only when no transfer curve over the whole image explains as much,
     // since a curve applied to everything also brightens the textures.
+    // Judged outside the reference's mirrors, where it has them: a mirror pixel mixes the
+    // mirror's own surface into the reflection, and a wrong reflection brightens it too.
+    const auto mirrorPlane = reference.findChannel(aov::kMirror);
+    const float* mirror = mirrorPlane ? reference.channel(*mirrorPlane).data() : nullptr;
+    const Explains outsideMirrors = [&](int x, int y) {
+        return !mirror || mirror[std::size_t(y) * std::size_t(w) + std::size_t(x)] == 0.0f;
+    };
     Candidate texture = candidate(
-        base,
+        s.share(ref, plain, false, {}, outsideMirrors),
         s.share(
             ref, plain, false,
-            [&](int x, int y) { return explainedByUndecodedTexture(s.ref(x, y), s.test(x, y)); }),
+            [&](int x, int y) { return explainedByUndecodedTexture(s.ref(x, y), s.test(x, y)); },
+            outsideMirrors),
         "with its textures' texels decoded from sRGB (textures sampled as linear: declare them "
         "sRGB, e.g. GL_SRGB8_ALPHA8 or three.js colorSpace = SRGBColorSpace)");
     if (texture.share < 0.5 * std::min(encoded.share, decoded.share)) candidates.push_back(texture);
