@@ -62,6 +62,7 @@ struct RasterOptions {
     /// Per row of raster::protectionTable(), in its order: whether its --no-... toggle was given.
     std::array<bool, raster::kProtectionCount> off{};
     int spp = 1;                    ///< samples per pixel
+    int subpixelBits = 0;           ///< emulated sub-pixel bits, 0 = llvmpipe's own
     int threads = 0;                ///< llvmpipe threads, 0 = one per core
     std::string json;               ///< where to write the result as JSON ("-" = stdout), or empty
     bool quiet = false;             ///< no summary line
@@ -130,6 +131,8 @@ struct CompareOptions {
     std::string failPercentText;
     int edgeRadius = compare::kDefaultEdgeRadius;
     double edgeBudget = compare::kDefaultEdgeBudget;
+    /// `--subpixel-bits` as given, empty when not (compare::CompareConfig holds the default).
+    std::string subpixelBitsText;
     std::string channels;  ///< AOV channels to compare, "name[:tolerance],..."
     std::string space = "srgb";
     bool perceptual = false;

@@ -72,11 +72,9 @@ void to_json(nlohmann::json& j, const DoubleBlendReport& d) {
 }
 
 void to_json(nlohmann::json& j, const Diagnosis& d) {
-    j = {{"classes", d.classes},
-         {"notDiagnosable", d.notDiagnosable},
-         {"undiagnosedPixels", d.undiagnosedPixels},
-         {"doubleBlend", d.doubleBlend},
-         {"layers", d.layers}};
+    j = {{"classes", d.classes},         {"notDiagnosable", d.notDiagnosable},
+         {"impossible", d.impossible},   {"undiagnosedPixels", d.undiagnosedPixels},
+         {"doubleBlend", d.doubleBlend}, {"layers", d.layers}};
 }
 
 }  // namespace stencilref::compare
@@ -140,6 +138,13 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
         ->type_name("P")
         ->capture_default_str()
         ->check(numberIn(0.0, compare::kMaxPercent));
+    sub.add_option("--subpixel-bits", o.subpixelBitsText,
+                   fmt::format("The coarsest sub-pixel precision the test's rasterizer may have: "
+                               "positions up to 2^-(N+1) px off are 'edge' within a surface's "
+                               "sub-pixel detail (default: {}, GL's minimum)",
+                               compare::kDefaultSubpixelBits))
+        ->type_name("N")
+        ->check(integerIn(0, compare::kMaxSubpixelBits));
     sub.add_option("--channels", o.channels,
                    "Also compare these channels: A (like colour) and AOVs, raw, NAME or "
                    "NAME:TOLERANCE, comma-separated, e.g. objectId,Z:0.001 (default: R,G,B only)")
@@ -324,6 +329,7 @@ nlohmann::json resultJson(const CompareOptions& o, const compare::CompareConfig&
           {"failPercent", failPercent},
           {"edgeRadius", config.edgeRadius},
           {"edgeBudget", config.edgeBudget},
+          {"subpixelBits", config.subpixelBits},
           {"force", config.force},
           {"warnAsError", config.warnAsError}}},
         {"metrics", r.metrics},
@@ -352,6 +358,7 @@ int runCompare(const CompareOptions& o) {
     if (!o.failPercentText.empty()) config.failPercent = std::stod(o.failPercentText);
     config.edgeRadius = o.edgeRadius;
     config.edgeBudget = o.edgeBudget;
+    if (!o.subpixelBitsText.empty()) config.subpixelBits = std::stoi(o.subpixelBitsText);
     parseChannels(o.channels, config);
     config.force = o.force;
     config.warnAsError = o.warnAsError;

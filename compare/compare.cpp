@@ -24,10 +24,6 @@ namespace stencilref::compare {
 
 namespace {
 
-/// The share of the image, in percent, above which the hints are looked for: a set-up mistake
-/// makes the test differ nearly everywhere.
-constexpr double kHintFailPercent = 10.0;
-
 struct ClassInfo {
     ArtifactClass cls;
     const char* name;
@@ -65,6 +61,9 @@ void checkConfig(const CompareConfig& c) {
         throw bad(fmt::format("edge budget {} is not in [0, {}]", c.edgeBudget, kMaxPercent));
     if (c.edgeRadius < 0 || c.edgeRadius > kMaxEdgeRadius)
         throw bad(fmt::format("edge radius {} is not in [0, {}]", c.edgeRadius, kMaxEdgeRadius));
+    if (c.subpixelBits < -1 || c.subpixelBits > kMaxSubpixelBits)
+        throw bad(
+            fmt::format("sub-pixel bits {} is not in -1..{}", c.subpixelBits, kMaxSubpixelBits));
     if (c.threads < 0) throw bad(fmt::format("thread count {} is negative", c.threads));
     for (const ChannelTolerance& ch : c.channels) {
         if (ch.name.empty()) throw bad("an empty channel name");
@@ -83,13 +82,6 @@ std::size_t budgetPixels(double percent, std::size_t pixels) {
 /// A percentage the user gave, exactly (formatNumber): a budget of 0.15 % is not "0.2 %".
 std::string percentText(double percent) { return formatNumber(percent) + " %"; }
 
-/// Whether `cls` fails the verdict without a budget of its own.
-bool hasNoBudget(ArtifactClass cls) {
-    return cls == ArtifactClass::Nonfinite || cls == ArtifactClass::MirrorLeak ||
-           cls == ArtifactClass::DoubleBlend || cls == ArtifactClass::ShadowOverhang ||
-           cls == ArtifactClass::FalseShadow;
-}
-
 /// Decides status and reason from the metrics and the classes.
 void decideVerdict(CompareResult& r, const CompareConfig& c) {
     const Metrics& m = r.metrics;
@@ -99,7 +91,7 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
         const Diagnosis& d = r.diagnosis;
         const auto count = [&](ArtifactClass cls) { return d.of(cls).pixels; };
         for (int k = 1; k <= kClassCount; ++k)
-            if (const auto cls = ArtifactClass(k); hasNoBudget(cls) && count(cls) > 0)
+            if (const auto cls = ArtifactClass(k); detail::hasNoBudget(cls) && count(cls) > 0)
                 failures.push_back(fmt::format("{} {}", count(cls), className(cls)));
         const std::size_t edgeBudget = budgetPixels(c.edgeBudget, m.pixels);
         if (count(ArtifactClass::Edge) > edgeBudget)
@@ -175,6 +167,12 @@ const char* statusName(Status status) {
 }
 
 namespace detail {
+
+bool hasNoBudget(ArtifactClass cls) {
+    return cls == ArtifactClass::Nonfinite || cls == ArtifactClass::MirrorLeak ||
+           cls == ArtifactClass::DoubleBlend || cls == ArtifactClass::ShadowOverhang ||
+           cls == ArtifactClass::FalseShadow;
+}
 
 void forEachRow(int height, int threads, const std::function<void(int)>& body) {
     const auto run = [&] {
@@ -253,7 +251,7 @@ std::vector<ArtifactClass> failingClasses(const CompareResult& result,
         const auto cls = ArtifactClass(k);
         std::size_t count = d.of(cls).pixels;
         bool fails = false;
-        if (hasNoBudget(cls))
+        if (detail::hasNoBudget(cls))
             fails = count > 0;
         else if (cls == ArtifactClass::Edge)
             fails = count > edgeBudget;
@@ -332,8 +330,15 @@ std::vector<ArtifactClass> genericClassMap(const std::uint8_t* state, std::size_
 
 }  // namespace
 
-bool wantsHints(const Metrics& m) {
-    return double(m.pixelsOverFail) > kHintFailPercent / 100.0 * double(m.pixels);
+bool wantsHints(const Metrics& m) { return m.pixelsOverFail > 0; }
+
+void setHints(CompareResult& r, std::vector<std::string> hints) {
+    r.hints = std::move(hints);
+    // A set-up mistake that explains most of the difference comes first: the artifact classes
+    // of a wrongly set-up image mislead.
+    if (r.status == Status::Fail && !r.hints.empty())
+        r.reason = fmt::format("set-up mismatch: {}; secondary, the classes: {}", r.hints.front(),
+                               r.reason);
 }
 
 ImageInfo headerOf(const Image& image) {
@@ -374,6 +379,8 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
         d.state = pass.state.get();
         d.shadowAlpha = result.provenance.shadowAlpha;
         result.diagnosis = detail::diagnose(d, classMap);
+        for (const NotDiagnosable& n : result.diagnosis.impossible)
+            result.notes.push_back(fmt::format("{} cannot occur: {}", className(n.cls), n.reason));
     } else {
         if (missing.size() < detail::kDiagnosisAovs.size())
             result.notes.push_back(fmt::format("{} has only some of the AOVs (no {}): no diagnosis",
@@ -387,10 +394,12 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
 
     if (config.perceptual)
         result.perceptual = detail::measurePerceptual(reference, test, config.threads);
-    if (wantsHints(result.metrics)) result.hints = findHints(reference, test, config);
+    std::vector<std::string> hints;
+    if (wantsHints(result.metrics)) hints = findHints(reference, test, config);
 
     detail::fillPercentiles(result.metrics, pass, config.threads);
     decideVerdict(result, config);
+    setHints(result, std::move(hints));
     return result;
 }
 

@@ -78,6 +78,10 @@ inline constexpr int kMaxEdgeRadius = 64;
 inline constexpr double kDefaultEdgeBudget = 0.5;
 /// The diff map's gain (makeDiffMap's scale) where the user gives none.
 inline constexpr double kDefaultDiffScale = 10.0;
+/// CompareConfig::subpixelBits's default: GL's minimum sub-pixel precision (GL_SUBPIXEL_BITS).
+inline constexpr int kDefaultSubpixelBits = 4;
+/// The largest CompareConfig::subpixelBits: beyond it the tolerance is nil anyway.
+inline constexpr int kMaxSubpixelBits = 16;
 
 /// How to compare. Defaults are the documented ones (docs/compare.md).
 struct CompareConfig {
@@ -96,6 +100,11 @@ struct CompareConfig {
     int edgeRadius = kDefaultEdgeRadius;
     /// Share of the image (percent, 0..kMaxPercent) that `edge` pixels may cover.
     double edgeBudget = kDefaultEdgeBudget;
+    /// The coarsest sub-pixel precision (GL_SUBPIXEL_BITS) the test's rasterizer may have:
+    /// positions up to 2^-(bits+1) pixel off are tolerated as `edge` where the reference has
+    /// detail finer than a pixel (docs/compare.md). Default GL's minimum; each bit more halves
+    /// the tolerance; 0..kMaxSubpixelBits.
+    int subpixelBits = kDefaultSubpixelBits;
     /// Also compare A (raw, thresholds as for colour).
     bool compareAlpha = false;
     /// AOV channels compared raw; each must exist in both images.
@@ -214,6 +223,9 @@ struct Diagnosis {
     /// One entry per class in order (Nonfinite .. Other).
     std::array<ClassResult, kClassCount> classes{};
     std::vector<NotDiagnosable> notDiagnosable;
+    /// Classes that cannot occur in the scene (mirror_leak without a mirror), and why: they are
+    /// decided (none), not undiagnosable.
+    std::vector<NotDiagnosable> impossible;
     /// `other` pixels that a class that could not be diagnosed might have explained: these have
     /// no budget.
     std::size_t undiagnosedPixels = 0;
@@ -365,13 +377,18 @@ FileComparison compareFiles(const std::filesystem::path& reference,
                             const std::filesystem::path& test, const CompareConfig& config,
                             const FileReadOptions& options = {});
 
-/// Whether so many pixels fail (over 10 %) that a set-up mistake is likely: compare() then adds
-/// the hints; a BandComparison's user may call findHints.
+/// Whether any pixel fails, so that a set-up mistake may explain it: compare() then adds the
+/// hints; a BandComparison's user may call findHints and setHints.
 bool wantsHints(const Metrics& metrics);
+
+/// Sets the hints of `result` (decided without them); a failing verdict's reason then begins
+/// with `set-up mismatch: ` and the first hint, the classes following as secondary.
+void setHints(CompareResult& result, std::vector<std::string> hints);
 
 /// One line per set-up mistake that makes the test match the reference far better when
 /// corrected: flipped vertically, linear stored as sRGB or the reverse, half a pixel off,
-/// another field of view or aspect ratio. compare() adds them when over 10 % of pixels fail.
+/// another field of view or aspect ratio, undecoded textures, another shadow blend. compare()
+/// adds them whenever a pixel fails.
 std::vector<std::string> findHints(const Image& reference, const Image& test,
                                    const CompareConfig& config);
 

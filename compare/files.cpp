@@ -45,10 +45,10 @@ FileComparison compareFiles(const std::filesystem::path& reference,
         }
     }
     if (out.inBands) {
-        // Differing nearly everywhere: worth reading both whole once more for the hints.
+        // Pixels fail: worth reading both whole once more for the hints.
         if (wantsHints(out.result.metrics))
-            out.result.hints = findHints(readImage(reference, options.maxSide, "image"),
-                                         readImage(test, options.maxSide, "image"), config);
+            setHints(out.result, findHints(readImage(reference, options.maxSide, "image"),
+                                           readImage(test, options.maxSide, "image"), config));
         return out;
     }
     // One after the other: OpenEXR already decodes each file on every core, and reading both at

@@ -506,6 +506,12 @@ void GLAPIENTRY glUniform1i(GLint location, GLint v0) {
     return forwarded(location, v0);
 }
 
+void GLAPIENTRY glUniform3f(GLint location, GLfloat v0, GLfloat v1, GLfloat v2) {
+    static const auto forwarded =
+        stencilref::raster::detail::osmesaSymbol<decltype(&glUniform3f)>("glUniform3f");
+    return forwarded(location, v0, v1, v2);
+}
+
 void GLAPIENTRY glUniform3fv(GLint location, GLsizei count, const GLfloat* value) {
     static const auto forwarded =
         stencilref::raster::detail::osmesaSymbol<decltype(&glUniform3fv)>("glUniform3fv");
