@@ -2,6 +2,7 @@
 add_executable(stencilref
     main.cpp
     info.cpp
+    export.cpp
     raster.cpp
     bench_raster.cpp
     trace.cpp

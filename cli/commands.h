@@ -35,6 +35,18 @@ CLI::App* addInfoCommand(CLI::App& app, InfoOptions& options);
 /// Prints what the scene holds (unless the JSON goes to stdout) and writes the JSON; returns 0.
 int runInfo(const InfoOptions& options);
 
+/// `stencilref export SCENE -o FILE.gltf|.glb|.obj`.
+struct ExportOptions {
+    std::string scene;              ///< the scene file
+    std::string output;             ///< the export; its extension picks the format
+    std::uint64_t memoryLimit = 0;  ///< --memory-limit, in bytes
+};
+
+/// Registers `export` on `app`, its options bound to `options`; returns the subcommand.
+CLI::App* addExportCommand(CLI::App& app, ExportOptions& options);
+/// Writes the export and prints one line of what it holds; returns 0.
+int runExport(const ExportOptions& options);
+
 /// `stencilref trace SCENE -o FILE [...]`.
 struct TraceOptions {
     std::string scene;             ///< the scene file

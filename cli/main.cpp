@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
     cli::CompareOptions compare;
     cli::ValidateOptions validate;
     cli::MergeOptions merge;
+    cli::ExportOptions exportOptions;
     std::vector<cli::Command> commands;
     commands.push_back({cli::addInfoCommand(app, info), [&info] { return cli::runInfo(info); }});
     commands.push_back(
@@ -67,6 +68,8 @@ int main(int argc, char** argv) {
                         [&validate] { return cli::runValidate(validate); }});
     commands.push_back(
         {cli::addMergeCommand(app, merge), [&merge] { return cli::runMerge(merge); }});
+    commands.push_back({cli::addExportCommand(app, exportOptions),
+                        [&exportOptions] { return cli::runExport(exportOptions); }});
     CLI::App* bench =
         app.add_subcommand("bench", "Benchmarks that print figures measured in one process");
     bench->require_subcommand(1);

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/suggest.h"
+#include "scenes/gltf.h"
 #include "scenes/limits.h"
 #include "scenes/meshes.h"
 #include "scenes/scenes.h"
@@ -396,10 +397,11 @@ std::function<Mesh()> readMesh(const Reader& r, const json& j, const std::string
         r.fail(p, fmt::format("expected a mesh (a JSON object), got {}", r.shown(j, p)));
     if (!j.contains("type"))
         r.fail(p,
-               "a mesh needs a \"type\" (\"box\", \"quad\", \"grid\", \"sphere\", \"teapot\" or "
-               "\"obj\")");
-    const std::string type = r.enumeration(
-        j["type"], at(p, "type"), {"box", "quad", "grid", "sphere", "teapot", "obj"}, "mesh type");
+               "a mesh needs a \"type\" (\"box\", \"quad\", \"grid\", \"sphere\", \"teapot\", "
+               "\"obj\" or \"gltf\")");
+    const std::string type =
+        r.enumeration(j["type"], at(p, "type"),
+                      {"box", "quad", "grid", "sphere", "teapot", "obj", "gltf"}, "mesh type");
     const std::string sizeText = "positive numbers at most " + formatNumber(kMaxCoordinate);
     auto size2 = [&](const json& v, const std::string& q) {
         const auto s = r.numbers(v, q, 2, 0.0, kMaxCoordinate, sizeText, true);
@@ -460,6 +462,22 @@ std::function<Mesh()> readMesh(const Reader& r, const json& j, const std::string
         reserveMesh(r, p, "the teapot", 32 * (n + 1) * (n + 1), 32 * 2 * n * n);
         return [subdivisions] { return makeTeapot(subdivisions); };
     }
+    if (type == "gltf") {
+        r.object(j, p, {"type", "file", "mesh"}, "a gltf mesh");
+        if (!j.contains("file"))
+            r.fail(p, "a gltf mesh needs a \"file\" (.gltf or .glb, relative to the scene file)");
+        const std::filesystem::path file = base / r.string(j["file"], at(p, "file"));
+        GltfMeshSelector selector;
+        if (j.contains("mesh")) selector.name = r.string(j["mesh"], at(p, "mesh"));
+        r.uses(file);
+        // The file, tinygltf's copy of it and the mesh: within 8 bytes per byte of the file.
+        std::error_code ec;
+        const std::uintmax_t fileBytes = std::filesystem::file_size(file, ec);
+        if (!ec) r.reserve(8 * std::uint64_t(fileBytes), at(p, "file"), "the glTF mesh");
+        return [file, selector, sceneFile = r.file(), pointer = at(p, "file")] {
+            return loadGltfMesh(file, selector, sceneFile, pointer);
+        };
+    }
     r.object(j, p, {"type", "path"}, "an obj mesh");
     if (!j.contains("path")) r.fail(p, "an obj mesh needs a \"path\" (relative to the scene file)");
     const std::filesystem::path obj = base / r.string(j["path"], at(p, "path"));
@@ -499,6 +517,9 @@ struct PendingObject {
     Transform transform;
     std::string pointer;
     bool hasTransform = false;
+    /// A glTF mesh without a transform is taken as stored (world space, as `export` writes it),
+    /// so that a re-imported export has the scene's own floats.
+    bool asStored = false;
 };
 
 PendingObject readObject(const Reader& r, const json& j, std::size_t index,
@@ -545,6 +566,8 @@ PendingObject readObject(const Reader& r, const json& j, std::size_t index,
         std::move(o), readMesh(r, j["mesh"], at(p, "mesh"), base), {}, p, j.contains("transform")};
     if (pending.hasTransform)
         pending.transform = readTransform(r, j["transform"], at(p, "transform"));
+    else
+        pending.asStored = j["mesh"]["type"] == "gltf";
     return pending;
 }
 
@@ -552,7 +575,8 @@ PendingObject readObject(const Reader& r, const json& j, std::size_t index,
 Object buildObject(const Reader& r, PendingObject pending) {
     Object o = std::move(pending.object);
     const std::string& p = pending.pointer;
-    o.mesh = transformMesh(pending.buildMesh(), pending.transform.matrix());
+    o.mesh = pending.asStored ? pending.buildMesh()
+                              : transformMesh(pending.buildMesh(), pending.transform.matrix());
     if (o.mesh.triangles.empty()) r.fail(at(p, "mesh"), "the mesh has no non-degenerate triangle");
     // Sizes, scales and OBJ coordinates are bounded one by one; what the transform makes of
     // them is bounded here, in world space.

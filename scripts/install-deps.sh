@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
     build-essential cmake ninja-build pkg-config clang-format
     libembree-dev libglm-dev libopenimageio-dev libopenexr-dev libosmesa6-dev libtbb-dev
-    nlohmann-json3-dev libcli11-dev libfmt-dev libtinyobjloader-dev libgtest-dev
+    nlohmann-json3-dev libcli11-dev libfmt-dev libtinyobjloader-dev libtinygltf-dev libgtest-dev
     openimageio-tools chromium
     # The fuzzers (scripts/fuzz.sh): clang, its libFuzzer runtime and ASan's symbolizer.
     clang libclang-rt-14-dev llvm-14
