@@ -30,6 +30,11 @@ for preset in release asan; do
     bash scripts/build.sh "$preset"
     step "$preset: tests"
     ctest --preset "$preset" -j "$(nproc)"
+    if [ "$preset" = release ]; then
+        # An engine apart from raster/ through export, headless Chromium and validate --test.
+        step "example engine: export, render in Chromium, validate --test"
+        bash scripts/engine-example.sh build/release build/engine-example
+    fi
 done
 # The fuzzers, briefly: every target for 60 s from the repository's corpus, all at once
 # (docs/limits.md, "Fuzzing").
