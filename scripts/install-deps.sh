@@ -8,6 +8,8 @@ packages=(
     libembree-dev libglm-dev libopenimageio-dev libopenexr-dev libosmesa6-dev libtbb-dev
     nlohmann-json3-dev libcli11-dev libfmt-dev libtinyobjloader-dev libtinygltf-dev libgtest-dev
     openimageio-tools chromium
+    # The example WebGL engine (scripts/engine-example.sh): Chromium driven through WebDriver.
+    chromium-driver python3-selenium
     # The fuzzers (scripts/fuzz.sh): clang, its libFuzzer runtime and ASan's symbolizer.
     clang libclang-rt-14-dev llvm-14
 )
