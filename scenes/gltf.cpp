@@ -322,12 +322,15 @@ std::string exportObj(const Scene& scene) {
     std::size_t base = 1;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& o = scene.objects[i];
+        // Names are the scene's own text: escaped, so that none can start a line of its own.
+        const std::string name = escapeControlCharacters(o.name);
+        const std::string material =
+            escapeControlCharacters(scene.materials[std::size_t(o.material)].name);
         out += fmt::format(
             "o {}\n# objectId {} material {} mirror {} reflectance {} receiver {} "
             "casts_shadow {}\n",
-            o.name, i + 1, scene.materials[std::size_t(o.material)].name, o.mirror,
-            text(o.reflectance), o.receiver, o.castsShadow);
-        out += fmt::format("usemtl {}\n", scene.materials[std::size_t(o.material)].name);
+            name, i + 1, material, o.mirror, text(o.reflectance), o.receiver, o.castsShadow);
+        out += fmt::format("usemtl {}\n", material);
         for (const glm::vec3& p : o.mesh.positions)
             out += fmt::format("v {} {} {}\n", text(p.x), text(p.y), text(p.z));
         for (const glm::vec2& t : o.mesh.uvs)

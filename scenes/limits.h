@@ -51,8 +51,9 @@ inline constexpr unsigned long long kMaxSceneFileBytes = 16ull << 20;
 
 /// The largest OBJ file read.
 inline constexpr unsigned long long kMaxObjFileBytes = 1ull << 30;
-/// The largest glTF file (.gltf or .glb) a scene's glTF mesh is read from; external buffers
-/// count towards it too.
+/// The largest glTF file (.gltf or .glb) a scene's glTF mesh is read from (buffers in other
+/// files are read by tinygltf as the glTF names them), and the largest texture file an export
+/// embeds.
 inline constexpr unsigned long long kMaxGltfFileBytes = 1ull << 30;
 /// The most corners of one OBJ face (polygons are triangulated in quadratic time).
 inline constexpr std::size_t kMaxFaceCorners = 1024;
