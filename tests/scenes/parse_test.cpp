@@ -371,7 +371,7 @@ TEST(SceneFormat, UnknownEnumerationsListTheValidValues) {
     j["objects"][2]["mesh"]["type"] = "cube";
     expectError(j, "/objects/2/mesh/type",
                 "unknown mesh type \"cube\" (valid: \"box\", \"quad\", \"grid\", \"sphere\", "
-                "\"teapot\" or \"obj\")");
+                "\"teapot\", \"obj\" or \"gltf\")");
     j = validScene();
     j["lights"][0]["type"] = "spot";
     expectError(j, "/lights/0/type",
