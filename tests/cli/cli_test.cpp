@@ -279,7 +279,8 @@ TEST(Cli, HelpGivesTheDefaultOfEveryOption) {
     // CLI11 shows a captured default as TYPE=VALUE; flags and options without one say
     // "default: ..." in their description; required ones have none.
     static const std::regex kDefault(R"(\S=\S|default: |REQUIRED)");
-    for (const char* command : {"info", "trace", "raster", "compare", "validate", "merge"}) {
+    for (const char* command :
+         {"info", "export", "trace", "raster", "compare", "validate", "merge"}) {
         const CliRun r = run(std::string(command) + " --help");
         ASSERT_EQ(r.status, 0) << r.out;
         // One entry per option: its first line starts with "  -", continuations with spaces.
