@@ -1,6 +1,7 @@
 # scenes: the scene model, its JSON format, the D3DX matrices, textures and built-in meshes.
 add_library(stencilref_scenes
     camera.cpp
+    gltf.cpp
     limits.cpp
     matrices.cpp
     meshes.cpp
@@ -13,5 +14,5 @@ add_library(stencilref_scenes
 add_library(stencilref::scenes ALIAS stencilref_scenes)
 target_link_libraries(stencilref_scenes
     PUBLIC stencilref::core glm::glm
-    PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader
+    PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF
             stencilref::warnings)

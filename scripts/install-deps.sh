@@ -7,10 +7,10 @@ packages=(
     build-essential cmake ninja-build pkg-config clang-format
     libembree-dev libglm-dev libopenimageio-dev libopenexr-dev libpng-dev zlib1g-dev
     libosmesa6-dev libtbb-dev
-    nlohmann-json3-dev libcli11-dev libfmt-dev libtinyobjloader-dev libgtest-dev
+    nlohmann-json3-dev libcli11-dev libfmt-dev libtinyobjloader-dev libtinygltf-dev libgtest-dev
     openimageio-tools chromium
-    # The report page: its script's lint (node --check) and its browser test (Selenium driving
-    # headless Chromium through chromedriver).
+    # The report page's lint (node --check); its browser test and the example WebGL engine
+    # (scripts/engine-example.sh): Selenium driving headless Chromium through chromedriver.
     nodejs chromium-driver python3-selenium
     # The fuzzers (scripts/fuzz.sh): clang, its libFuzzer runtime and ASan's symbolizer.
     clang libclang-rt-14-dev llvm-14

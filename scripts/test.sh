@@ -42,6 +42,9 @@ for preset in release asan; do
         # Installed to a temporary prefix, used from tests/package, a project of its own.
         step "release: install and the consumer project (scripts/test-package.sh)"
         bash scripts/test-package.sh build/release
+        # An engine apart from raster/ through export, headless Chromium and validate --test.
+        step "example engine: export, render in Chromium, validate --test"
+        bash scripts/engine-example.sh build/release build/engine-example
     fi
 done
 # The fuzzers, briefly: every target for 60 s from the repository's corpus, all at once

@@ -433,9 +433,9 @@ private:
     bool m_mounted = false;
 };
 
-// Disabled until the PNG writer checks its writes (the libpng writer of core/image.cpp, from
-// the start-up work): today trace and raster rename an empty PNG into place and exit 0. Run it
-// with --gtest_also_run_disabled_tests.
+// A full disk: trace and raster must fail with the OS's reason, naming the user's file, and keep
+// the previous one (the PNG writer checks every libpng and stdio call). Needs root to mount the
+// small tmpfs; skipped elsewhere.
 TEST(FullDisk, PngOutputsSayNoSpaceAndKeepThePreviousFile) {
     const fs::path root = scratch("full");
     const SmallDisk disk(root / "disk");
@@ -619,17 +619,18 @@ TEST(Text, TheSummaryLineEscapesTheSlowestScenesName) {
 TEST(Text, NonUtf8FileNamesKeepJsonOutputsAndMergeWorking) {
     const fs::path root = scratch("latin1");
     const fs::path scene = root / "scenes" / "caf\xe9.json";  // Latin-1, not UTF-8
+    const std::string refName = std::string("r\xe9") + "f.exr";
     writeText(scene, tinyScene());
     auto r = runCli("info " + shellWord(scene.string()) + " --json -");
     EXPECT_EQ(r.status, 0) << r.out;
-    EXPECT_NO_THROW((void)nlohmann::json::parse(r.out)) << r.out;
+    EXPECT_TRUE(nlohmann::json::accept(r.out)) << r.out;
     r = runCli("raster " + shellWord(scene.string()) + " -o " +
                shellWord((root / "t\xe9st.exr").string()) + " --json -");
     EXPECT_EQ(r.status, 0) << r.out;
     r = runCli("trace " + shellWord(scene.string()) + " -o " +
-               shellWord((root / "r\xe9f.exr").string()) + " --json -");
+               shellWord((root / refName).string()) + " --json -");
     EXPECT_EQ(r.status, 0) << r.out;
-    r = runCli("compare " + shellWord((root / "r\xe9f.exr").string()) + " " +
+    r = runCli("compare " + shellWord((root / refName).string()) + " " +
                shellWord((root / "t\xe9st.exr").string()) + " --json -");
     EXPECT_NE(r.status, 2) << r.out;
     r = runCli("validate " + shellWord((root / "scenes").string()) + " -q --out " +
