@@ -13,8 +13,9 @@ status=0
 #    file: by its path from the root or from the writing file's folder, as the tail of a
 #    committed path, or, written without a folder, by its file name. Includes are the
 #    compiler's to check; names in <angle brackets> or after `$` or `}` are placeholders or
-#    variables. The only such file the tool writes (into report folders) is let through.
-generated='(^|/)summary[.]md$'
+#    variables. The files the tool writes (summary.md into report folders) and those the install
+#    generates from templates (the CMake package's config files) are let through.
+generated='(^|/)summary[.]md$|(^|/)stencilrefConfig(Version)?[.]cmake$'
 exts='md|h|hpp|cpp|sh|py|cmake|glsl|inc|supp'
 declare -A known=()  # every committed path, and every tail of one ("detail/gl.h", "gl.h")
 while IFS= read -r path; do
@@ -41,8 +42,8 @@ while IFS= read -r file; do
         echo "check-repo: $file refers to '$name', which the repository does not have"
         status=1
     done < <(prose "$file" |
-        grep -oE "(^|[^A-Za-z0-9_./~<>\$}-])[A-Za-z0-9_~-][A-Za-z0-9_.~-]*(/[A-Za-z0-9_.~-]+)*[.]($exts)([^A-Za-z0-9_]|$)" |
-        sed -E "s/^[^A-Za-z0-9_~-]//; s/[^A-Za-z0-9_]$//" | sort -u)
+        grep -oE "(^|[^A-Za-z0-9_./~<>\$}-])[A-Za-z0-9_~-][A-Za-z0-9_.~-]*(/[A-Za-z0-9_.~-]+)*[.]($exts)([^A-Za-z0-9_.]|[.][^A-Za-z0-9_]|[.]?$)" |
+        sed -E "s/^[^A-Za-z0-9_~-]//; s/[^A-Za-z0-9_]+$//" | sort -u)
 done < <(git ls-files -- ':!fuzz/corpus' ':!fuzz/regressions' ':!*.exr' ':!*.png' ':!*.obj' ':!*.json')
 
 # 2. Relative Markdown links: [text](target) and ![alt](target), anchors and titles dropped.

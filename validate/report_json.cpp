@@ -243,8 +243,7 @@ public:
         for (const RowStatus s :
              {RowStatus::Pass, RowStatus::Skip, RowStatus::Fail, RowStatus::Error})
             if (name == rowStatusName(s)) return void(out = s);
-        fail(fmt::format("expected \"pass\", \"skip\", \"fail\" or \"error\", got {}",
-                         shown()));
+        fail(fmt::format("expected \"pass\", \"skip\", \"fail\" or \"error\", got {}", shown()));
     }
     template <class T>
     void read(std::vector<T>& out) const {
