@@ -401,7 +401,8 @@ int runCompare(const CompareOptions& o) {
         if (diffWritten.valid()) diffWritten.get();
     }
     if (!o.json.empty())
-        outputs.stageText(o.json, jsonText(resultJson(o, config, result, files.reference, files.test)));
+        outputs.stageText(o.json,
+                          jsonText(resultJson(o, config, result, files.reference, files.test)));
     outputs.commit();
 
     if (o.json != "-") {

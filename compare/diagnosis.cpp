@@ -48,6 +48,9 @@ constexpr int kFullEnvelopeBits = 4;
 constexpr int kScatteredFailures = 2;
 /// Half an 8-bit step, the precision of a PNG screenshot.
 constexpr float kHalfStep = 0.5f / 255.0f;
+/// The most extra shadow layers a darker reflected shadow is taken for from colour alone, where
+/// the mirror's own term hides k (Classifier::decideShadowClass).
+constexpr double kMirrorLayers = 2.0;
 /// k above this is counted in the histogram's last bin.
 constexpr int kMaxLayers = 64;
 
@@ -405,6 +408,25 @@ private:
         return d;  // no whole number at all: cls None, decided
     }
 
+    /// Inside a mirror, on a receiver the reference shows in shadow, from colour alone: the
+    /// mirror's own term dilutes the ratio, so k cannot be read; a reflected shadow blended
+    /// again is darker by less than (1 − alpha) per layer, never by more. No other class darkens
+    /// a shadowed receiver, so a test darker within that range (up to kMirrorLayers extra
+    /// layers) is double_blend, its k unknown (0); anything else stays undecided.
+    ShadowDecision reflectedShadowBlendedAgain(simd::vfloat4 ref, simd::vfloat4 tst) const {
+        ShadowDecision d;
+        const double lumRef = luminance(ref), lumTest = luminance(tst);
+        if (m_alphaValid && lumTest < lumRef &&
+            lumTest >= std::exp(kMirrorLayers * m_logKeep) * lumRef) {
+            d.cls = ArtifactClass::DoubleBlend;
+            return d;
+        }
+        d.decided = false;
+        d.missing =
+            bit(lumTest < lumRef ? ArtifactClass::DoubleBlend : ArtifactClass::MissingShadow);
+        return d;
+    }
+
     /// decideShadow before the test's `shadow` is heard.
     ShadowDecision decideShadowClass(std::size_t i, bool inMirror) const {
         ShadowDecision d;
@@ -425,6 +447,9 @@ private:
                 } else if (k && *k <= -0.5) {
                     d.cls = ArtifactClass::MissingShadow;
                 }
+                if (d.cls == ArtifactClass::None && inMirror && !m_test.shadowLayers &&
+                    !m_test.shadow)
+                    return reflectedShadowBlendedAgain(ref, tst);
                 if (d.cls != ArtifactClass::None || !inMirror || !m_test.shadowLayers) return d;
             }
             if (m_test.shadowLayers && darker && m_test.shadowLayers[i] >= 1.5f) {
@@ -439,6 +464,7 @@ private:
                 return d;
             }
             if (const auto q = quantisedShadow(i, receiver, inShadow)) return *q;
+            if (inMirror) return reflectedShadowBlendedAgain(ref, tst);
             // Darker it could be blended again, brighter it could have lost its shadow.
             d.decided = false;
             d.missing = bit(darker ? ArtifactClass::DoubleBlend : ArtifactClass::MissingShadow);
@@ -583,7 +609,8 @@ Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMa
             // Undiagnosed only where a class without a budget might have explained it: one
             // with a budget (missing_shadow) could not have failed the verdict by itself.
             if (cls == ArtifactClass::Other && (undecided & noBudgetBits)) ++row.undiagnosed;
-            if (cls == ArtifactClass::DoubleBlend) {
+            // k = 0: a reflected shadow judged by its darkening alone, k unknown.
+            if (cls == ArtifactClass::DoubleBlend && shadow.k > 0) {
                 ++row.histogram[std::size_t(std::clamp(shadow.k, 0, kMaxLayers))];
                 ++(shadow.fromLuminance ? row.fromLuminance : row.fromShadowLayers);
             }

@@ -405,6 +405,29 @@ TEST(Diagnosis, InsideAMirrorTheTestsShadowLayersTellABlendTheMirrorsOwnSurfaceH
     EXPECT_EQ(r.diagnosis.doubleBlend.fromShadowLayers, 16u);
 }
 
+TEST(Diagnosis, InsideAMirrorAScreenshotsDilutedDarkeningOfAShadowIsDoubleBlendOfUnknownK) {
+    // The same pixels without the test's AOVs: darker than the reference by less than 1 − alpha
+    // (here 0.155 / 0.245 of its luminance, computed from the colours below) is a reflected
+    // shadow blended again; darker than (1 − alpha)² (0.2 of it) no reflected blend can be.
+    const Frame f;
+    Image ref = f.ref, test = f.test(false);
+    const Rect diluted = {73, 43, 76, 46}, tooDark = {78, 43, 81, 46};
+    const Rgb glass = {0.06f, 0.065f, 0.07f};
+    const auto mirrorPixel = [&](float shade) {
+        const Rgb r = scaled(Frame::kMirrorLit, 0.9f * shade);
+        return Rgb{r[0] + glass[0], r[1] + glass[1], r[2] + glass[2]};
+    };
+    fillColour(ref, Frame::kMirrorShadow, mirrorPixel(0.5f));
+    fillColour(test, Frame::kMirrorShadow, mirrorPixel(0.5f));
+    fillColour(test, diluted, mirrorPixel(0.25f));
+    fillColour(test, tooDark, scaled(mirrorPixel(0.5f), 0.2f));
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_EQ(r.diagnosis.of(ArtifactClass::DoubleBlend).pixels, 16u) << counts(r);
+    EXPECT_EQ(r.diagnosis.of(ArtifactClass::ReflectionMismatch).pixels, 16u) << counts(r);
+    EXPECT_TRUE(r.diagnosis.doubleBlend.histogram.empty());  // k unknown
+    EXPECT_EQ(r.status, Status::Fail);
+}
+
 TEST(Diagnosis, InsideAMirrorAnotherObjectIsReflectionMismatch) {
     const Frame f;
     Image test = f.test(true);
