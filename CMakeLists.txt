@@ -46,6 +46,10 @@ find_package(TBB CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
+# __FILE__ (in STENCILREF_CHECK's messages) names a source by its path in the repository, so
+# that no binary, installed or not, holds the folder it was built in.
+add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
+
 # One INTERFACE target carries the warning flags; every target of ours links it.
 add_library(stencilref_warnings INTERFACE)
 target_compile_options(stencilref_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
