@@ -146,12 +146,13 @@ foreach(target IN ITEMS stencilref_validate stencilref_validate_report stencilre
 endforeach()
 if(STENCILREF_SHARED)
     set(STENCILREF_PC_REQUIRES "fmt glm osmesa")
-    set(STENCILREF_PC_REQUIRES_PRIVATE "OpenImageIO OpenEXR tbb tinyobjloader")
-    set(STENCILREF_PC_LIBS_PRIVATE "-lembree3")
+    set(STENCILREF_PC_REQUIRES_PRIVATE "OpenImageIO OpenEXR libpng tbb tinyobjloader tinygltf")
+    set(STENCILREF_PC_LIBS_PRIVATE "-lembree3 -ldl")
 else()
-    set(STENCILREF_PC_REQUIRES "fmt glm osmesa OpenImageIO OpenEXR tbb tinyobjloader")
+    set(STENCILREF_PC_REQUIRES
+        "fmt glm osmesa OpenImageIO OpenEXR libpng tbb tinyobjloader tinygltf")
     set(STENCILREF_PC_REQUIRES_PRIVATE "")
-    string(APPEND STENCILREF_PC_LIBS " -lembree3")
+    string(APPEND STENCILREF_PC_LIBS " -lembree3 -ldl")
     set(STENCILREF_PC_LIBS_PRIVATE "")
 endif()
 configure_file("${PROJECT_SOURCE_DIR}/cmake/stencilref.pc.in"

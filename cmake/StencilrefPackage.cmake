@@ -40,8 +40,8 @@ set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
 set(_stencilref_dev_depends
     "stencilref (= ${PROJECT_VERSION})" libfmt-dev libglm-dev libosmesa6-dev pkg-config)
 if(NOT STENCILREF_SHARED)
-    list(APPEND _stencilref_dev_depends nlohmann-json3-dev libtinyobjloader-dev
-         libopenimageio-dev libopenexr-dev libembree-dev libtbb-dev)
+    list(APPEND _stencilref_dev_depends nlohmann-json3-dev libtinyobjloader-dev libtinygltf-dev
+         libopenimageio-dev libopenexr-dev libpng-dev libembree-dev libtbb-dev)
 endif()
 list(JOIN _stencilref_dev_depends ", " CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS)
 # stencilref::testing (testing/testing.h) needs GoogleTest.
