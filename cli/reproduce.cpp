@@ -23,7 +23,8 @@ Overloaded(Ts...) -> Overloaded<Ts...>;
 
 /// The raster flags of a variant: `--variant` for the two named ones, else each toggle.
 std::string variantFlags(const std::string& variant) {
-    if (variant == "stencil" || variant == "naive") return " --variant " + variant;
+    if (variant == raster::kStencilVariant || variant == raster::kNaiveVariant)
+        return " --variant " + variant;
     const auto protections = raster::protectionsFromName(variant);
     if (!protections)
         throw Error("validate", "internal: a row names the unknown variant " + variant);

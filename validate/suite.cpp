@@ -141,7 +141,7 @@ private:
     static scenes::ExpectationSet defaultSet() {
         scenes::ExpectationSet set;
         scenes::VariantExpectation stencil;
-        stencil.variant = "stencil";
+        stencil.variant = raster::kStencilVariant;
         stencil.pass = true;
         set.expect.push_back(stencil);
         return set;
@@ -185,7 +185,7 @@ private:
 
         std::vector<scenes::VariantExpectation> variants = set.expect;
         if (std::none_of(variants.begin(), variants.end(),
-                         [](const auto& v) { return v.variant == "stencil"; }))
+                         [](const auto& v) { return v.variant == raster::kStencilVariant; }))
             variants.insert(variants.begin(), defaultSet().expect[0]);
         std::sort(variants.begin(), variants.end(),
                   [](const auto& a, const auto& b) { return a.variant < b.variant; });
@@ -239,7 +239,8 @@ private:
                                        (setDir(row.set) / (variant + ".exr")).generic_string()});
             return m_rasterizer->render(config);
         }
-        const std::string stem = variant == "stencil" ? m_name : m_name + "." + variant;
+        const std::string stem =
+            variant == raster::kStencilVariant ? m_name : m_name + "." + variant;
         for (const char* ext : {".exr", ".png"}) m_testNames.insert(stem + ext);
         for (const char* ext : {".exr", ".png"}) {
             const fs::path file = m_ctx.options.testDir / (stem + ext);
@@ -255,7 +256,7 @@ private:
                                      "the image under test " + file.string());
             return readImage(file, std::numeric_limits<int>::max(), "the image under test");
         }
-        if (variant != "stencil") return std::nullopt;
+        if (variant != raster::kStencilVariant) return std::nullopt;
         const Error missing(
             (m_ctx.options.testDir / (stem + ".png")).string(),
             "no image for the scene (expected " + stem + ".png or " + stem + ".exr)");
