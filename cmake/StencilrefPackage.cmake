@@ -32,6 +32,9 @@ set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME stencilref)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
+# libOSMesa is opened with dlopen when a GL context is made (raster/osmesa_library.cpp), so
+# dpkg-shlibdeps cannot see it: named here, merged with what it computes.
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "libosmesa6 (>= 22.3)")
 
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME libstencilref-dev)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
