@@ -1,11 +1,14 @@
 #include "core/json.h"
 
+#include <algorithm>
+#include <cmath>
 #include <set>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/suggest.h"
 
 namespace stencilref {
 
@@ -168,6 +171,78 @@ std::string showJson(const Json& value, const std::string& pointer, const Writte
     appendShown(value, pointer, written, s);
     if (s.size() > kMaxShownChars) s = s.substr(0, kMaxShownChars - 3) + "...";
     return s;
+}
+
+JsonExcerpt excerptJson(const JsonDocument& document, const std::string& file,
+                        std::span<const char* const> keys) {
+    JsonExcerpt excerpt;
+    excerpt.file = file;
+    if (!document.value.is_object()) return excerpt;
+    for (const auto& [key, value] : document.value.items()) {
+        if (std::find_if(keys.begin(), keys.end(), [&](const char* k) { return key == k; }) ==
+            keys.end())
+            continue;
+        excerpt.value[key] = value;
+        // The key's own number and those under it ("/key/..."), a range of the sorted map.
+        const std::string at = jsonPointer("", key), under = at + "/";
+        if (auto it = document.written.find(at); it != document.written.end())
+            excerpt.written.insert(*it);
+        for (auto it = document.written.lower_bound(under);
+             it != document.written.end() && it->first.compare(0, under.size(), under) == 0; ++it)
+            excerpt.written.insert(*it);
+    }
+    return excerpt;
+}
+
+void JsonReader::fail(const std::string& pointer, const std::string& message) const {
+    throw Error(m_file, pointer.empty() ? "/" : pointer, message);
+}
+
+void JsonReader::object(const Json& value, const std::string& pointer,
+                        const std::vector<std::string>& allowed, const std::string& what) const {
+    if (!value.is_object())
+        fail(pointer,
+             fmt::format("expected {} (a JSON object), got {}", what, shown(value, pointer)));
+    for (const auto& [key, unused] : value.items()) {
+        if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+        fail(jsonPointer(pointer, key), fmt::format("unknown key \"{}\" in {}", key, what) +
+                                            didYouMean(key, allowed, "valid keys"));
+    }
+}
+
+double JsonReader::number(const Json& value, const std::string& pointer, double lo, double hi,
+                          const std::string& expected) const {
+    if (!value.is_number())
+        fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
+    const double x = value.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi)
+        fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
+    return x;
+}
+
+int JsonReader::integer(const Json& value, const std::string& pointer, int lo, int hi) const {
+    const std::string expected = fmt::format("an integer in {}..{}", lo, hi);
+    if (!value.is_number_integer()) {
+        // 4.0 is an integer written as a float: accept it, reject 4.5.
+        if (!value.is_number_float() || value.get<double>() != std::floor(value.get<double>()))
+            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
+    }
+    const double x = value.get<double>();
+    if (!(x >= lo && x <= hi))
+        fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
+    return int(x);
+}
+
+bool JsonReader::boolean(const Json& value, const std::string& pointer) const {
+    if (!value.is_boolean())
+        fail(pointer, fmt::format("expected true or false, got {}", shown(value, pointer)));
+    return value.get<bool>();
+}
+
+std::string JsonReader::string(const Json& value, const std::string& pointer) const {
+    if (!value.is_string() || value.get<std::string>().empty())
+        fail(pointer, fmt::format("expected a non-empty string, got {}", shown(value, pointer)));
+    return value.get<std::string>();
 }
 
 JsonDocument parseJson(std::string_view text, const std::string& file) {

@@ -5,9 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
-#include <limits>
 #include <map>
-#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -26,73 +24,16 @@ namespace {
 
 using json = Json;
 
-/// Reads values out of the document, carrying the file name for errors.
-class Reader {
+/// Reads values out of the document (JsonReader), counting the memory of what they build and
+/// recording the files they name.
+class Reader : public JsonReader {
 public:
     Reader(std::string file, std::uint64_t memoryLimit, WrittenNumbers written)
-        : m_file(std::move(file)), m_budget(memoryLimit), m_written(std::move(written)) {}
-
-    /// `value`, found at `pointer`, shortly for a message, its numbers as the file wrote them.
-    std::string shown(const json& value, const std::string& pointer) const {
-        return showJson(value, pointer, &m_written);
-    }
+        : JsonReader(std::move(file), std::move(written)), m_budget(memoryLimit) {}
 
     /// Reserves the estimated memory of what is about to be built (MemoryBudget::reserve).
     void reserve(std::uint64_t bytes, const std::string& pointer, const std::string& what) const {
-        m_budget.reserve(bytes, m_file, pointer, what);
-    }
-
-    [[noreturn]] void fail(const std::string& pointer, const std::string& message) const {
-        throw Error(m_file, pointer.empty() ? "/" : pointer, message);
-    }
-
-    /// Checks that `value` is an object whose keys are all in `allowed` ("did you mean").
-    void object(const json& value, const std::string& pointer,
-                const std::vector<std::string>& allowed, const std::string& what) const {
-        if (!value.is_object())
-            fail(pointer,
-                 fmt::format("expected {} (a JSON object), got {}", what, shown(value, pointer)));
-        for (const auto& [key, unused] : value.items()) {
-            if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-            fail(jsonPointer(pointer, key), fmt::format("unknown key \"{}\" in {}", key, what) +
-                                                didYouMean(key, allowed, "valid keys"));
-        }
-    }
-
-    double number(const json& value, const std::string& pointer, double lo, double hi,
-                  const std::string& expected) const {
-        if (!value.is_number())
-            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
-        const double x = value.get<double>();
-        if (!std::isfinite(x) || x < lo || x > hi)
-            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
-        return x;
-    }
-
-    int integer(const json& value, const std::string& pointer, int lo, int hi) const {
-        const std::string expected = fmt::format("an integer in {}..{}", lo, hi);
-        if (!value.is_number_integer()) {
-            // 4.0 is an integer written as a float: accept it, reject 4.5.
-            if (!value.is_number_float() || value.get<double>() != std::floor(value.get<double>()))
-                fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
-        }
-        const double x = value.get<double>();
-        if (!(x >= lo && x <= hi))
-            fail(pointer, fmt::format("expected {}, got {}", expected, shown(value, pointer)));
-        return int(x);
-    }
-
-    bool boolean(const json& value, const std::string& pointer) const {
-        if (!value.is_boolean())
-            fail(pointer, fmt::format("expected true or false, got {}", shown(value, pointer)));
-        return value.get<bool>();
-    }
-
-    std::string string(const json& value, const std::string& pointer) const {
-        if (!value.is_string() || value.get<std::string>().empty())
-            fail(pointer,
-                 fmt::format("expected a non-empty string, got {}", shown(value, pointer)));
-        return value.get<std::string>();
+        m_budget.reserve(bytes, file(), pointer, what);
     }
 
     /// An array of exactly n numbers in [lo, hi], described as `expected` in errors.
@@ -142,17 +83,13 @@ public:
         return s;
     }
 
-    const std::string& file() const { return m_file; }
-
     /// Records a file the scene reads besides itself (a texture, an OBJ mesh).
     void uses(const std::filesystem::path& path) const { m_files.push_back(path); }
     const std::vector<std::filesystem::path>& files() const { return m_files; }
 
 private:
-    std::string m_file;
     mutable MemoryBudget m_budget;  ///< what the scene read so far takes
     mutable std::vector<std::filesystem::path> m_files;
-    WrittenNumbers m_written;
 };
 
 Camera readCamera(const Reader& r, const json& j) {
@@ -532,138 +469,6 @@ Object buildObject(const Reader& r, PendingObject pending) {
     return o;
 }
 
-ThresholdOverrides readThresholds(const Reader& r, const json& j, const std::string& p) {
-    r.object(j, p, {"fail", "warn", "fail_percent", "edge_radius", "edge_budget"},
-             "the thresholds");
-    // The ranges compare checks (compare::CompareConfig).
-    constexpr double kLargest = std::numeric_limits<double>::max();
-    ThresholdOverrides t;
-    if (j.contains("fail"))
-        t.fail = r.number(j["fail"], jsonPointer(p, "fail"), 0.0, kLargest,
-                          "a non-negative number (1/255 units)");
-    if (j.contains("warn"))
-        t.warn = r.number(j["warn"], jsonPointer(p, "warn"), 0.0, kLargest,
-                          "a non-negative number (1/255 units)");
-    if (j.contains("fail_percent"))
-        t.failPercent = r.number(j["fail_percent"], jsonPointer(p, "fail_percent"), 0.0, 100.0,
-                                 "a percentage in [0, 100]");
-    if (j.contains("edge_radius"))
-        t.edgeRadius = r.integer(j["edge_radius"], jsonPointer(p, "edge_radius"), 0, 64);
-    if (j.contains("edge_budget"))
-        t.edgeBudget = r.number(j["edge_budget"], jsonPointer(p, "edge_budget"), 0.0, 100.0,
-                                "a percentage in [0, 100]");
-    return t;
-}
-
-/// `over`'s values where it has them, else `base`'s: a set's thresholds over the top level's.
-ThresholdOverrides mergeThresholds(const ThresholdOverrides& base, const ThresholdOverrides& over) {
-    ThresholdOverrides t = base;
-    if (over.fail) t.fail = over.fail;
-    if (over.warn) t.warn = over.warn;
-    if (over.failPercent) t.failPercent = over.failPercent;
-    if (over.edgeBudget) t.edgeBudget = over.edgeBudget;
-    if (over.edgeRadius) t.edgeRadius = over.edgeRadius;
-    return t;
-}
-
-ReferenceSettings readReference(const Reader& r, const json& j, const std::string& p) {
-    r.object(j, p, {"max_depth"}, "the reference settings");
-    ReferenceSettings settings;
-    if (j.contains("max_depth"))
-        settings.maxDepth =
-            r.integer(j["max_depth"], jsonPointer(p, "max_depth"), 0, kMaxMirrorDepth);
-    return settings;
-}
-
-/// An `expect` block: variant → "pass" or a non-empty list of classes. Only the structure is
-/// checked here; the names are validate's (validate::checkExpectations).
-std::vector<VariantExpectation> readExpect(const Reader& r, const json& j, const std::string& p) {
-    if (!j.is_object())
-        r.fail(p, fmt::format("expected the expectations of variants (a JSON object such as "
-                              "{{\"stencil\": \"pass\"}}), got {}",
-                              r.shown(j, p)));
-    if (j.empty()) r.fail(p, "an \"expect\" block needs at least one variant");
-    std::vector<VariantExpectation> out;
-    for (const auto& [variant, value] : j.items()) {
-        const std::string q = jsonPointer(p, variant);
-        if (variant.empty()) r.fail(q, "a variant name must not be empty");
-        const std::string expected =
-            "\"pass\" or a non-empty list of the artifact classes that must fail it";
-        VariantExpectation e;
-        e.variant = variant;
-        e.pointer = q;
-        if (value.is_string()) {
-            if (value.get<std::string>() != "pass")
-                r.fail(q, fmt::format("expected {}, got {}", expected, r.shown(value, q)));
-            e.pass = true;
-        } else if (value.is_array() && !value.empty()) {
-            for (std::size_t i = 0; i < value.size(); ++i) {
-                const std::string cls = r.string(value[i], jsonPointer(q, i));
-                if (std::find(e.classes.begin(), e.classes.end(), cls) != e.classes.end())
-                    r.fail(jsonPointer(q, i), fmt::format("class \"{}\" is listed twice", cls));
-                e.classes.push_back(cls);
-            }
-        } else {
-            r.fail(q, fmt::format("expected {}, got {}", expected, r.shown(value, q)));
-        }
-        out.push_back(std::move(e));
-    }
-    return out;
-}
-
-/// The scene's expectations: a top-level `expect` (with `reference`), or `expectations`, a list
-/// of sets; top-level `thresholds` apply to every set under the set's own.
-std::vector<ExpectationSet> readExpectations(const Reader& r, const json& doc) {
-    ThresholdOverrides defaults;
-    if (doc.contains("thresholds")) defaults = readThresholds(r, doc["thresholds"], "/thresholds");
-    std::vector<ExpectationSet> sets;
-    if (doc.contains("expectations")) {
-        for (const char* key : {"expect", "reference"})
-            if (doc.contains(key))
-                r.fail(jsonPointer("", key),
-                       fmt::format("a top-level \"{}\" cannot be combined with \"expectations\" "
-                                   "(give each expectation set its own)",
-                                   key));
-        const json& list = doc["expectations"];
-        if (!list.is_array() || list.empty())
-            r.fail("/expectations",
-                   fmt::format("expected a non-empty array of expectation sets, got {}",
-                               r.shown(list, "/expectations")));
-        for (std::size_t i = 0; i < list.size(); ++i) {
-            const std::string p = jsonPointer("/expectations", i);
-            const json& j = list[i];
-            r.object(j, p, {"reference", "expect", "thresholds"}, "an expectation set");
-            if (!j.contains("expect")) r.fail(p, "an expectation set needs an \"expect\" block");
-            ExpectationSet set;
-            set.pointer = p;
-            if (j.contains("reference"))
-                set.reference = readReference(r, j["reference"], jsonPointer(p, "reference"));
-            set.thresholds = defaults;
-            if (j.contains("thresholds"))
-                set.thresholds = mergeThresholds(
-                    defaults, readThresholds(r, j["thresholds"], jsonPointer(p, "thresholds")));
-            set.expect = readExpect(r, j["expect"], jsonPointer(p, "expect"));
-            sets.push_back(std::move(set));
-        }
-        return sets;
-    }
-    if (!doc.contains("expect")) {
-        for (const char* key : {"reference", "thresholds"})
-            if (doc.contains(key))
-                r.fail(jsonPointer("", key),
-                       fmt::format("\"{}\" applies to expectations, and the scene has no "
-                                   "\"expect\" or \"expectations\"",
-                                   key));
-        return sets;
-    }
-    ExpectationSet set;
-    if (doc.contains("reference")) set.reference = readReference(r, doc["reference"], "/reference");
-    set.thresholds = defaults;
-    set.expect = readExpect(r, doc["expect"], "/expect");
-    sets.push_back(std::move(set));
-    return sets;
-}
-
 }  // namespace
 
 Scene parseScene(std::string_view text, const std::filesystem::path& path,
@@ -671,11 +476,13 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     const std::string file = path.string();
     JsonDocument document = parseJson(text, file);
     const json& doc = document.value;
+    std::vector<std::string> keys = {"format", "camera", "background", "ambient",
+                                     "lights", "shadow", "materials",  "objects"};
+    keys.insert(keys.end(), kExpectKeys.begin(), kExpectKeys.end());
+    // Kept unread: their schema is validate's (validate::readExpectations).
+    auto expect = std::make_shared<const JsonExcerpt>(excerptJson(document, file, kExpectKeys));
     const Reader r(file, options.memoryLimit, std::move(document.written));
-    r.object(doc, "",
-             {"format", "camera", "background", "ambient", "lights", "shadow", "materials",
-              "objects", "expect", "thresholds", "reference", "expectations"},
-             "the scene");
+    r.object(doc, "", keys, "the scene");
     if (doc.contains("format")) {
         const json& f = doc["format"];
         if (!f.is_number_integer() || f.get<long long>() != kFormatVersion)
@@ -687,6 +494,7 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     Scene scene;
     scene.path = path;
     scene.contentHash = hashBytes(text);
+    scene.expect = std::move(expect);
     if (!doc.contains("camera")) r.fail("", "the scene needs a \"camera\"");
     scene.camera = readCamera(r, doc["camera"]);
     if (doc.contains("background")) scene.background = r.colour(doc["background"], "/background");
@@ -745,8 +553,6 @@ Scene parseScene(std::string_view text, const std::filesystem::path& path,
     std::vector<PendingObject> pending;
     for (std::size_t i = 0; i < objects.size(); ++i)
         pending.push_back(readObject(r, objects[i], i, base, materialIndex));
-    // Expectations are read before any mesh is built: a typo in them costs no build time.
-    scene.expectations = readExpectations(r, doc);
     for (PendingObject& object : pending)
         scene.objects.push_back(buildObject(r, std::move(object)));
     validateScene(scene, file);

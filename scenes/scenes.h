@@ -3,6 +3,7 @@
 /// scenes/README.md). Conventions: right-handed world, y up, metres; colours linear RGB;
 /// everything here is already in world space, tessellated into triangles once.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -17,6 +18,10 @@
 #include "core/aov.h"
 #include "scenes/limits.h"
 #include "scenes/texture.h"
+
+namespace stencilref {
+struct JsonExcerpt;  // core/json.h
+}  // namespace stencilref
 
 namespace stencilref::scenes {
 
@@ -151,35 +156,11 @@ struct Object {
     Bounds bounds;
 };
 
-/// What validate expects of one variant against one reference (scene key `expect`).
-struct VariantExpectation {
-    std::string variant;               ///< "stencil", "naive" or a toggle ("no-clip-plane")
-    bool pass = false;                 ///< "pass"
-    std::vector<std::string> classes;  ///< otherwise the classes that must fail it, as written
-    std::string pointer;               ///< JSON pointer of the value, for messages
-};
-
-/// compare's thresholds a scene overrides (scene key `thresholds`); unset: compare's default.
-struct ThresholdOverrides {
-    std::optional<double> fail;         ///< `fail`: 1/255 units, >= 0
-    std::optional<double> warn;         ///< `warn`: 1/255 units, >= 0
-    std::optional<double> failPercent;  ///< `fail_percent`: percent of the image, 0..100
-    std::optional<double> edgeBudget;   ///< `edge_budget`: percent of the image, 0..100
-    std::optional<int> edgeRadius;      ///< `edge_radius`: pixels, 0..64
-};
-
-/// The reference ray tracer's settings a scene overrides (scene key `reference`).
-struct ReferenceSettings {
-    std::optional<int> maxDepth;  ///< `max_depth`: mirror reflections, 0..kMaxMirrorDepth
-};
-
-/// One reference and what each variant must show against it.
-struct ExpectationSet {
-    ReferenceSettings reference;
-    ThresholdOverrides thresholds;           ///< top-level thresholds merged in
-    std::vector<VariantExpectation> expect;  ///< in the file's order
-    std::string pointer;                     ///< "" for the top-level form, "/expectations/<i>"
-};
+/// The scene file's keys that say what `stencilref validate` expects of the scene (`expect`,
+/// `thresholds`, `reference`, `expectations`). The scene format reserves them; their schema is
+/// validate's (validate::readExpectations), so the scenes library keeps them unread.
+inline constexpr std::array<const char*, 4> kExpectKeys = {"expect", "thresholds", "reference",
+                                                           "expectations"};
 
 /// A complete scene, ready to render.
 struct Scene {
@@ -195,10 +176,9 @@ struct Scene {
     std::optional<ShadowSettings> shadow;  ///< absent: no shadows at all
     std::vector<Material> materials;       ///< materials[0] is the default material
     std::vector<Object> objects;
-    /// What `stencilref validate` expects (scene keys `expect`, `thresholds`, `reference`,
-    /// `expectations`); checked for structure only here, for vocabulary by
-    /// validate::checkExpectations.
-    std::vector<ExpectationSet> expectations;  ///< empty: the scene expects nothing
+    /// The scene file's kExpectKeys as written, for validate::readExpectations; opaque here.
+    /// Null for scenes built in code (which expect nothing).
+    std::shared_ptr<const JsonExcerpt> expect;
 
     std::size_t triangleCount() const;
     Bounds bounds() const;

@@ -45,7 +45,7 @@ struct Context {
 };
 
 /// The settings of one expectation set's reference.
-raytrace::TraceConfig referenceConfig(const Context& ctx, const scenes::ExpectationSet& set) {
+raytrace::TraceConfig referenceConfig(const Context& ctx, const ExpectationSet& set) {
     raytrace::TraceConfig config;
     config.spp = ctx.options.spp;
     if (set.reference.maxDepth) config.maxDepth = *set.reference.maxDepth;
@@ -60,7 +60,7 @@ std::string referenceWords(const raytrace::TraceConfig& config) {
     return fmt::format("max depth {}, spp {}", config.maxDepth, config.spp);
 }
 
-compare::CompareConfig compareConfig(const Context& ctx, const scenes::ThresholdOverrides& t) {
+compare::CompareConfig compareConfig(const Context& ctx, const ThresholdOverrides& t) {
     compare::CompareConfig config;
     if (t.fail) config.failThreshold = *t.fail;
     if (t.warn) config.warnThreshold = *t.warn;
@@ -107,8 +107,8 @@ public:
                 scenes::loadScene(m_file, {m_ctx.options.memoryLimit}));
             m_inputs.insert(m_inputs.end(), m_scene->files.begin(), m_scene->files.end());
             checkTime();
-            checkExpectations(*m_scene);
-            std::vector<scenes::ExpectationSet> sets = m_scene->expectations;
+            std::vector<ExpectationSet> sets = readExpectations(*m_scene);
+            checkExpectations(sets, m_scene->path.string());
             if (sets.empty()) sets.push_back(defaultSet());
             for (std::size_t s = 0; s < sets.size(); ++s) runSet(int(s), sets[s]);
         } catch (const TimedOut&) {
@@ -138,9 +138,9 @@ public:
     const std::optional<raster::GlInfo>& glInfo() const { return m_glInfo; }
 
 private:
-    static scenes::ExpectationSet defaultSet() {
-        scenes::ExpectationSet set;
-        scenes::VariantExpectation stencil;
+    static ExpectationSet defaultSet() {
+        ExpectationSet set;
+        VariantExpectation stencil;
         stencil.variant = raster::kStencilVariant;
         stencil.pass = true;
         set.expect.push_back(stencil);
@@ -176,14 +176,14 @@ private:
         return image;
     }
 
-    void runSet(int s, const scenes::ExpectationSet& set) {
+    void runSet(int s, const ExpectationSet& set) {
         checkTime();
         const raytrace::TraceConfig traceConfig = referenceConfig(m_ctx, set);
         const Image reference = renderReference(traceConfig);
         const auto [refExr, refPng] = writePair(reference, s, "reference");
         goldenStep(s, reference);
 
-        std::vector<scenes::VariantExpectation> variants = set.expect;
+        std::vector<VariantExpectation> variants = set.expect;
         if (std::none_of(variants.begin(), variants.end(),
                          [](const auto& v) { return v.variant == raster::kStencilVariant; }))
             variants.insert(variants.begin(), defaultSet().expect[0]);
@@ -194,7 +194,7 @@ private:
         const std::vector<ReproduceStep> traceSteps = {
             MakeFolderStep{setDir(s).generic_string()},
             TraceStep{scene, refExr, traceConfig.spp, traceConfig.maxDepth}};
-        for (const scenes::VariantExpectation& v : variants) {
+        for (const VariantExpectation& v : variants) {
             checkTime();
             const auto start = Clock::now();
             Row row;
@@ -268,8 +268,8 @@ private:
     }
 
     void compareRow(Row& row, std::vector<ReproduceStep>& steps, const Image& reference,
-                    const Image& test, const scenes::ExpectationSet& set,
-                    const scenes::VariantExpectation& v, int s) {
+                    const Image& test, const ExpectationSet& set, const VariantExpectation& v,
+                    int s) {
         const std::string stem = m_ctx.options.testDir.empty() ? v.variant : "test." + v.variant;
         const auto [testExr, testPng] = writePair(test, s, stem);
         row.images.test = testPng;

@@ -10,5 +10,5 @@ stencilref_add_test(compare
     subpixel_suite_test.cpp
 )
 target_link_libraries(compare_test PRIVATE stencilref::compare stencilref::raster
-    stencilref::raytrace OpenImageIO::OpenImageIO
+    stencilref::raytrace stencilref::validate OpenImageIO::OpenImageIO
     nlohmann_json::nlohmann_json)

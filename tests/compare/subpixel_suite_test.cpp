@@ -19,6 +19,7 @@
 #include "raster/raster.h"
 #include "scenes/scenes.h"
 #include "tests/support/run_cli.h"
+#include "validate/expectations.h"
 
 namespace stencilref {
 namespace {
@@ -44,8 +45,8 @@ TEST(SubpixelSuite, AtFourBitsEveryStencilRowPassesAndEveryBreakageIsCaughtFromP
     for (const fs::path& file : files) {
         const scenes::Scene scene = scenes::loadScene(file);
         std::set<std::string> variants = {"stencil"};
-        for (const scenes::ExpectationSet& set : scene.expectations)
-            for (const scenes::VariantExpectation& v : set.expect)
+        for (const validate::ExpectationSet& set : validate::readExpectations(scene))
+            for (const validate::VariantExpectation& v : set.expect)
                 if (kVariants.count(v.variant)) variants.insert(v.variant);
         raster::Rasterizer rasterizer(scene, 1);
         for (const std::string& variant : variants) {

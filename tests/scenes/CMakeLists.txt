@@ -1,6 +1,5 @@
 stencilref_add_test(scenes
     camera_test.cpp
-    expectations_test.cpp
     gltf_test.cpp
     matrices_test.cpp
     meshes_test.cpp

@@ -853,6 +853,41 @@ TEST(RenderLimits, AFrameOverTheMemoryLimitIsRefusedWithItsEstimate) {
     EXPECT_THROW(checkFrameMemory(kMaxImageSide, kMaxImageSide, 240, 1ull << 30, "f"), Error);
 }
 
+TEST(SceneExpectationKeys, TopLevelTyposSuggestThem) {
+    json j = validScene();
+    j["expectation"] = json::array();
+    expectError(j, "/expectation",
+                "unknown key \"expectation\" in the scene (did you mean \"expectations\"?)");
+    j = validScene();
+    j["threshold"] = json::object();
+    expectError(j, "/threshold",
+                "unknown key \"threshold\" in the scene (did you mean \"thresholds\"?)");
+}
+
+TEST(SceneExpectationKeys, AreKeptUnreadWithTheirNumbersAsWritten) {
+    // Values validate would refuse: the scenes library does not read them (their schema is
+    // validate's), it keeps them, in the file's order, with the numbers as the file wrote them.
+    const std::string text = R"({
+      "camera": {"eye": [0, 2.5, -6], "target": [0, 0.8, 0.5], "width": 16, "height": 12},
+      "objects": [{"mesh": {"type": "box", "size": [1.50, 1, 1]}}],
+      "thresholds": {"fail": -1.50},
+      "expect": {"naive": "nope", "stencil": "pass"}
+    })";
+    const Scene scene = parseScene(text, "v.json");
+    ASSERT_NE(scene.expect, nullptr);
+    EXPECT_EQ(scene.expect->file, "v.json");
+    EXPECT_EQ(scene.expect->pointer, "");
+    EXPECT_EQ(scene.expect->value.dump(),
+              R"({"thresholds":{"fail":-1.5},"expect":{"naive":"nope","stencil":"pass"}})");
+    // Only the excerpt's own numbers: not the mesh's 1.50.
+    EXPECT_EQ(scene.expect->written, (WrittenNumbers{{"/thresholds/fail", "-1.50"}}));
+
+    const Scene none = parse(validScene());
+    ASSERT_NE(none.expect, nullptr);
+    EXPECT_TRUE(none.expect->value.empty());
+    EXPECT_TRUE(none.expect->written.empty());
+}
+
 TEST(SceneHash, IsFnv1a64) {
     // Published FNV-1a 64 test vectors.
     EXPECT_EQ(hashBytes(""), "cbf29ce484222325");

@@ -2,6 +2,7 @@
 # merging shards, the writers' escaping and structure, and the page itself in headless Chromium
 # (skipped where it is not installed).
 stencilref_add_test(validate TIMEOUT 120
+    expectation_schema_test.cpp
     expectations_test.cpp
     hardening_test.cpp
     report_browser_test.cpp

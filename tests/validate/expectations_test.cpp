@@ -20,11 +20,16 @@ scenes::Scene sceneWith(const std::string& expect) {
                               "v.json");
 }
 
+/// The suite's check: the scene's expectations read, then their names checked.
+void check(const scenes::Scene& scene) {
+    checkExpectations(readExpectations(scene), scene.path.string());
+}
+
 void expectError(const std::string& expect, const std::string& pointer,
                  const std::string& message) {
     const scenes::Scene scene = sceneWith(expect);
     try {
-        checkExpectations(scene);
+        check(scene);
         ADD_FAILURE() << "expected an error at " << pointer;
     } catch (const Error& e) {
         EXPECT_EQ(e.file(), "v.json");
@@ -57,8 +62,8 @@ TEST(ExpectationNames, EveryVariantAndEveryClassIsAccepted) {
         first = false;
     }
     expect += "}";
-    EXPECT_NO_THROW(checkExpectations(sceneWith(expect)));
-    EXPECT_NO_THROW(checkExpectations(sceneWith(R"("expect": {"stencil": "pass"})")));
+    EXPECT_NO_THROW(check(sceneWith(expect)));
+    EXPECT_NO_THROW(check(sceneWith(R"("expect": {"stencil": "pass"})")));
 }
 
 TEST(ExpectationNames, AnUnknownVariantSuggestsTheNearestOne) {
@@ -108,8 +113,8 @@ TEST(ExpectationNames, EveryBundledSceneUsesTheVocabulary) {
         if (entry.path().extension() != ".json") continue;
         SCOPED_TRACE(entry.path().string());
         const scenes::Scene scene = scenes::loadScene(entry.path());
-        EXPECT_NO_THROW(checkExpectations(scene));
-        if (!scene.expectations.empty()) ++withExpectations;
+        EXPECT_NO_THROW(check(scene));
+        if (!readExpectations(scene).empty()) ++withExpectations;
     }
     EXPECT_GE(withExpectations, 14);
 }

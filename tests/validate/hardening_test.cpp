@@ -517,7 +517,7 @@ TEST(Judge, ARowCompareFailsOnTheSharedBudgetCannotPass) {
     config.failPercent = 1.0;
     ASSERT_TRUE(compare::sharedBudgetFails(result, config));
 
-    scenes::VariantExpectation leak;
+    VariantExpectation leak;
     leak.variant = "naive";
     leak.classes = {"mirror_leak"};
     Row row;
@@ -527,7 +527,7 @@ TEST(Judge, ARowCompareFailsOnTheSharedBudgetCannotPass) {
     EXPECT_NE(row.message.find("together"), std::string::npos) << row.message;
 
     // Listing one of the three accounts for the shared budget.
-    scenes::VariantExpectation both = leak;
+    VariantExpectation both = leak;
     both.classes = {"mirror_leak", "reflection_mismatch"};
     set(compare::ArtifactClass::ReflectionMismatch, 200);
     Row listed;

@@ -11,7 +11,7 @@ namespace stencilref::validate::detail {
 
 std::vector<ClassCount> classCounts(const compare::CompareResult& result,
                                     const compare::CompareConfig& config,
-                                    const scenes::VariantExpectation& expectation) {
+                                    const VariantExpectation& expectation) {
     const std::vector<compare::ArtifactClass> failing = compare::failingClasses(result, config);
     std::vector<ClassCount> counts;
     if (!result.diagnosis.ran) return counts;
@@ -30,8 +30,8 @@ std::vector<ClassCount> classCounts(const compare::CompareResult& result,
     return counts;
 }
 
-void judge(Row& row, const scenes::VariantExpectation& expectation,
-           const compare::CompareResult& result, const compare::CompareConfig& config) {
+void judge(Row& row, const VariantExpectation& expectation, const compare::CompareResult& result,
+           const compare::CompareConfig& config) {
     if (expectation.pass) {
         row.expected = "pass";
         if (result.status == compare::Status::Fail) {

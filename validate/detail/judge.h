@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "compare/compare.h"
-#include "scenes/scenes.h"
+#include "validate/expectations.h"
 #include "validate/report.h"
 
 namespace stencilref::validate::detail {
@@ -14,14 +14,14 @@ namespace stencilref::validate::detail {
 /// compare::failingClasses says.
 std::vector<ClassCount> classCounts(const compare::CompareResult& result,
                                     const compare::CompareConfig& config,
-                                    const scenes::VariantExpectation& expectation);
+                                    const VariantExpectation& expectation);
 
 /// Sets the row's expected text, status and message. A variant expected to pass fails when the
 /// verdict does. A variant expecting classes passes when each listed class alone fails the
 /// verdict and nothing unlisted does: no unlisted class alone, and not the shared budget of
 /// reflection_mismatch, missing_shadow and other unless one of those three is listed.
-void judge(Row& row, const scenes::VariantExpectation& expectation,
-           const compare::CompareResult& result, const compare::CompareConfig& config);
+void judge(Row& row, const VariantExpectation& expectation, const compare::CompareResult& result,
+           const compare::CompareConfig& config);
 
 /// The row's metrics in 1/255 units.
 RowMetrics rowMetrics(const compare::Metrics& m);

@@ -1,16 +1,23 @@
-// The scene format's validation keys (`expect`, `thresholds`, `reference`, `expectations`): their
-// structure, the pointers of their errors, and how thresholds merge.
+// The schema of a scene's expectation keys (`expect`, `thresholds`, `reference`, `expectations`),
+// kept unread by the scenes library and read by validate::readExpectations: their structure, the
+// pointers of their errors, and how thresholds merge.
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "scenes/scenes.h"
+#include "validate/expectations.h"
 
-namespace stencilref::scenes {
+namespace stencilref::validate {
 namespace {
 
 using nlohmann::json;
+
+/// A scene's expectations as the suite reads them: the scene parsed, then its expectation keys.
+struct Parsed {
+    std::vector<ExpectationSet> expectations;
+};
 
 json baseScene() {
     return json::parse(R"({
@@ -19,8 +26,10 @@ json baseScene() {
     })");
 }
 
-Scene parseText(const std::string& text) { return parseScene(text, "v.json"); }
-Scene parse(const json& j) { return parseText(j.dump()); }
+Parsed parseText(const std::string& text) {
+    return {readExpectations(scenes::parseScene(text, "v.json"))};
+}
+Parsed parse(const json& j) { return parseText(j.dump()); }
 
 void expectError(const json& j, const std::string& pointer, const std::string& message) {
     try {
@@ -47,7 +56,7 @@ TEST(SceneExpectations, TopLevelFormKeepsTheFilesOrderAndPointers) {
       "reference": {"max_depth": 1},
       "thresholds": {"fail": 4, "edge_radius": 2}
     })";
-    const Scene s = parseText(text);
+    const Parsed s = parseText(text);
     ASSERT_EQ(s.expectations.size(), 1u);
     const ExpectationSet& set = s.expectations[0];
     EXPECT_EQ(set.pointer, "");
@@ -81,7 +90,7 @@ TEST(SceneExpectations, SetsKeepTheirOrderAndMergeThresholdsKeyByKey) {
          "expect": {"stencil": ["reflection_mismatch"], "no-cull-flip": "pass"}}
       ]
     })";
-    const Scene s = parseText(text);
+    const Parsed s = parseText(text);
     ASSERT_EQ(s.expectations.size(), 2u);
     const ExpectationSet& a = s.expectations[0];
     EXPECT_EQ(a.pointer, "/expectations/0");
@@ -181,6 +190,46 @@ TEST(SceneExpectations, ADuplicateVariantIsRefused) {
     }
 }
 
+TEST(SceneExpectations, ADuplicateClassFarDownALongListIsFoundAtItsPointer) {
+    // 100 000 distinct names (the structure is checked here, not the vocabulary), then the
+    // fourth one again: found, at its index, in linear time.
+    constexpr std::size_t kNames = 100000;
+    json list = json::array();
+    for (std::size_t i = 0; i < kNames; ++i) list.push_back("class" + std::to_string(i));
+    list.push_back("class3");
+    json j = baseScene();
+    j["expect"] = {{"stencil", "pass"}, {"naive", list}};
+    expectError(j, "/expect/naive/" + std::to_string(kNames), "class \"class3\" is listed twice");
+    // Without the repeat, every name is kept, in order.
+    list.erase(list.size() - 1);
+    j["expect"]["naive"] = list;
+    const Parsed s = parse(j);
+    const VariantExpectation& naive = s.expectations.at(0).expect.at(1);
+    ASSERT_EQ(naive.classes.size(), kNames);
+    EXPECT_EQ(naive.classes.front(), "class0");
+    EXPECT_EQ(naive.classes.back(), "class" + std::to_string(kNames - 1));
+}
+
+TEST(SceneExpectations, MessagesQuoteNumbersAsTheFileWroteThem) {
+    const std::string text = R"({
+      "camera": {"eye": [0, 2.5, -6], "target": [0, 0.8, 0.5], "width": 16, "height": 12},
+      "objects": [{"mesh": {"type": "box"}}],
+      "expectations": [{"expect": {"stencil": "pass"}, "thresholds": {"fail_percent": 100.50}}]
+    })";
+    try {
+        parseText(text);
+        ADD_FAILURE() << "expected an error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "v.json");
+        EXPECT_EQ(e.location(), "/expectations/0/thresholds/fail_percent") << e.what();
+        EXPECT_EQ(e.message(), "expected a percentage in [0, 100], got 100.50") << e.what();
+    }
+}
+
+TEST(SceneExpectations, ASceneBuiltInCodeExpectsNothing) {
+    EXPECT_TRUE(readExpectations(scenes::Scene{}).empty());
+}
+
 TEST(SceneExpectations, ThresholdsAreCheckedAsCompareChecksThem) {
     json j = baseScene();
     j["expect"] = {{"stencil", "pass"}};
@@ -238,16 +287,5 @@ TEST(SceneExpectations, SetsAreCheckedAtTheirPointers) {
                 "it, got \"nope\"");
 }
 
-TEST(SceneExpectations, TopLevelTyposSuggestTheValidationKeys) {
-    json j = baseScene();
-    j["expectation"] = json::array();
-    expectError(j, "/expectation",
-                "unknown key \"expectation\" in the scene (did you mean \"expectations\"?)");
-    j = baseScene();
-    j["threshold"] = json::object();
-    expectError(j, "/threshold",
-                "unknown key \"threshold\" in the scene (did you mean \"thresholds\"?)");
-}
-
 }  // namespace
-}  // namespace stencilref::scenes
+}  // namespace stencilref::validate
