@@ -3,14 +3,49 @@
 // HitSink that writes one float per pixel and nothing else, and the Tracer's build and memory
 // figures.
 
+#include <new>
 #include <vector>
 
 #include "raytrace/bench.h"
+#include "raytrace/detail/bench.h"
 #include "raytrace/detail/tile_loop.h"
 
 namespace stencilref::raytrace {
 namespace detail {
+
+PhaseSeconds sharePhaseSeconds(const PhaseClock& clock, double wallSeconds) {
+    std::uint64_t sum = 0;
+    for (int i = 0; i < kPhaseCount; ++i) sum += clock.ticks[i];
+    if (sum == 0) return {};
+    auto share = [&](int phase) { return wallSeconds * double(clock.ticks[phase]) / double(sum); };
+    return {share(kPhasePrimary), share(kPhaseShadow), share(kPhaseReflection),
+            share(kPhaseVirtual)};
+}
+
 namespace {
+
+/// One pixel's AOVs in the bare loop, an array of them in TileScratch::sinkScratch reset per
+/// tile and never read: the bare loop does the renderer's per-tile work so that its figures
+/// compare with the renderer's (docs/performance.md, "The bare loop's per-pixel AOVs"); the
+/// renderer keeps its AOVs as planes.
+struct PixelAovs {
+    float mirror = 0.0f;
+    float bounces = 0.0f;
+    float objectId = 0.0f;
+    float receiver = 0.0f;
+    float shadow = 0.0f;
+    float shadowLayers = 0.0f;
+    float z = kInfinity;
+};
+static_assert(sizeof(PixelAovs) * kTilePixels == kSinkScratchBytes &&
+                  alignof(PixelAovs) == alignof(float),
+              "the bare loop's AOVs fill the sink's scratch exactly, as measured");
+
+/// Sets the tile's PixelAovs in `scratch` to their initial values.
+void resetPixelAovs(TileScratch& scratch) {
+    for (int i = 0; i < kTilePixels; ++i)
+        new (scratch.sinkScratch + std::size_t(i) * sizeof(PixelAovs)) PixelAovs{};
+}
 
 /// The bare loop's HitSink: no shading, no colours, no AOVs; the pixel's last float is the
 /// miss (0), the unshadowed surface's t, or the shadow ray's occlusion (0 or 1).
@@ -63,7 +98,7 @@ private:
         const TileRegion region = tileRegion(m_camera, tx, ty);
         // The renderer's per-tile resets, kept so that the bare loop's work stays as measured.
         for (float* plane : scratch.colourPlanes) fillHalf(plane, region.half, 0.0f);
-        for (PixelAovs& aovs : scratch.aovs) aovs = PixelAovs{};
+        resetPixelAovs(scratch);
         BareSink sink(m_steps, scratch);
         forEachSample(m_offsets, m_aovSample,
                       [&](glm::vec2 offset, bool colourSample, bool aovSample) {
@@ -99,7 +134,7 @@ private:
 TimedRun traceBare(const Tracer& tracer, const TraceConfig& config) {
     using namespace detail;
     validateConfig(config);
-    const TracerState& state = tracer.impl();
+    const TracerState& state = tracerState(tracer);
     const scenes::Camera& camera = state.scene->camera;
     std::vector<float> pixels(std::size_t(camera.width) * std::size_t(camera.height), 0.0f);
     const BareTracer bare(state, config, pixels.data());
@@ -112,8 +147,10 @@ TimedRun traceBare(const Tracer& tracer, const TraceConfig& config) {
     return {statsOf(state, run), sharePhaseSeconds(run.clock, run.seconds)};
 }
 
-double buildSeconds(const Tracer& tracer) { return tracer.impl().buildSeconds; }
-std::size_t embreeBytes(const Tracer& tracer) { return tracer.impl().device.bytes(); }
-std::size_t embreePeakBytes(const Tracer& tracer) { return tracer.impl().device.peakBytes(); }
+double buildSeconds(const Tracer& tracer) { return detail::tracerState(tracer).buildSeconds; }
+std::size_t embreeBytes(const Tracer& tracer) { return detail::tracerState(tracer).device.bytes(); }
+std::size_t embreePeakBytes(const Tracer& tracer) {
+    return detail::tracerState(tracer).device.peakBytes();
+}
 
 }  // namespace stencilref::raytrace

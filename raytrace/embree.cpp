@@ -205,6 +205,10 @@ float sceneDiagonal(const scenes::Scene& scene) {
 
 }  // namespace
 
+struct Tracer::Impl : detail::TracerState {};
+
+const detail::TracerState& detail::tracerState(const Tracer& tracer) { return *tracer.m_impl; }
+
 Tracer::Tracer(const scenes::Scene& scene, int threads) : m_impl(std::make_unique<Impl>()) {
     using namespace detail;
     Impl& s = *m_impl;

@@ -84,6 +84,14 @@ struct TraceStats {
 
 /// The Embree scene of one stencilref scene, built once and rendered as often as wanted.
 /// The scene must outlive the Tracer (its meshes, materials and textures are read in place).
+class Tracer;
+
+namespace detail {
+struct TracerState;
+/// The state of `tracer` (raytrace/detail/embree.h), for the library's own render and bench loops.
+const TracerState& tracerState(const Tracer& tracer);
+}  // namespace detail
+
 class Tracer {
 public:
     /// Validates the scene (scenes::validateScene), then builds the Embree scene (one triangle
@@ -101,12 +109,11 @@ public:
     /// The ray-origin epsilon in world units (kEpsilonRelative × the scene's diagonal).
     float epsilon() const;
 
-    /// The Embree scene and the tables the tile loop reads (raytrace/detail/embree.h), for this
-    /// library's own translation units (the benchmark entry points of raytrace/bench.h).
-    struct Impl;
-    const Impl& impl() const { return *m_impl; }
-
 private:
+    /// The Embree scene and the tables the tile loop reads (detail::TracerState), which this
+    /// library's own translation units reach through detail::tracerState.
+    struct Impl;
+    friend const detail::TracerState& detail::tracerState(const Tracer& tracer);
     std::unique_ptr<Impl> m_impl;
 };
 

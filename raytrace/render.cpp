@@ -7,6 +7,7 @@
 #include "core/aov.h"
 #include "core/error.h"
 #include "raytrace/bench.h"
+#include "raytrace/detail/bench.h"
 #include "raytrace/detail/shade.h"
 #include "raytrace/detail/tile_loop.h"
 #include "raytrace/raytrace.h"
@@ -355,14 +356,14 @@ Image renderImage(const TracerState& state, const TraceConfig& config, TraceStat
 
 Image Tracer::render(const TraceConfig& config, TraceStats* stats) const {
     TraceStats local;
-    Image image = detail::renderImage(*m_impl, config, local, nullptr);
+    Image image = detail::renderImage(detail::tracerState(*this), config, local, nullptr);
     if (stats) *stats = local;
     return image;
 }
 
 TimedRun renderTimed(const Tracer& tracer, const TraceConfig& config) {
     TimedRun run;
-    detail::renderImage(tracer.impl(), config, run.stats, &run.phases);
+    detail::renderImage(detail::tracerState(tracer), config, run.stats, &run.phases);
     return run;
 }
 

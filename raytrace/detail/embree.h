@@ -292,5 +292,3 @@ void forEachTilePair(int width, int height, int threads, const std::function<voi
                      const std::function<void(int, int)>& pairBody);
 
 }  // namespace stencilref::raytrace::detail
-
-struct stencilref::raytrace::Tracer::Impl : stencilref::raytrace::detail::TracerState {};

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <concepts>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <utility>
@@ -25,7 +26,6 @@
 #include <x86intrin.h>
 
 #include "core/aov.h"
-#include "raytrace/bench.h"
 #include "raytrace/detail/embree.h"
 
 namespace stencilref::raytrace::detail {
@@ -58,18 +58,6 @@ struct Path {
     int depth;         ///< reflections performed
 };
 
-/// One pixel's AOVs in the bare loop, whose array of these is reset per tile (docs/performance.md,
-/// "The bare loop's per-pixel AOVs"); the renderer keeps its AOVs as planes.
-struct PixelAovs {
-    float mirror = 0.0f;
-    float bounces = 0.0f;
-    float objectId = 0.0f;
-    float receiver = 0.0f;
-    float shadow = 0.0f;
-    float shadowLayers = 0.0f;
-    float z = kInfinity;
-};
-
 /// A queued shadow ray: which pixel it darkens and the colour it weighs.
 struct PendingShadow {
     int pixel;
@@ -77,8 +65,12 @@ struct PendingShadow {
     glm::vec3 weighted;  ///< throughput × lit colour
 };
 
-/// Per-thread scratch memory of the tile loop. The order of the members is measured
-/// (docs/performance.md): keep it.
+/// Bytes of TileScratch::sinkScratch: a float per AOV plane for each pixel of a tile.
+inline constexpr std::size_t kSinkScratchBytes =
+    std::size_t(kTilePixels) * kAovPlanes * sizeof(float);
+
+/// Per-thread scratch memory of the tile loop. The order and sizes of the members are measured
+/// (docs/performance.md, "The member order of TileScratch"): keep them.
 struct TileScratch {
     Path paths[kTilePixels];
     Path nextPaths[kTilePixels];
@@ -95,7 +87,8 @@ struct TileScratch {
     // are vector adds and the image is written in whole lines.
     alignas(64) float sampleColour[3][kPairPixels];  ///< one sample's r, g, b
     alignas(64) float virtualSum[3][kPairPixels];    ///< a virtual image's sums
-    PixelAovs aovs[kTilePixels];                     ///< the bare loop's
+    /// A sink's own per-tile memory, untyped here: the bare loop's (raytrace/bench.cpp).
+    alignas(float) std::byte sinkScratch[kSinkScratchBytes];
     bool aovPath[kPairPixels];
     alignas(64) float colourPlanes[3][kPairPixels];  ///< the sums over samples
     alignas(64) float aov[kAovPlanes][kPairPixels];
@@ -164,8 +157,8 @@ inline int findCentreSample(const std::vector<glm::vec2>& offsets) {
     return -1;
 }
 
-/// Per-phase time accounting for the benchmarks (bench.h): cycle counts (rdtsc) per kind of ray,
-/// nothing when disabled.
+/// Per-phase time accounting for the benchmarks (raytrace/bench.h; detail/bench.h shares the
+/// ticks out as seconds): cycle counts (rdtsc) per kind of ray, nothing when disabled.
 enum Phase { kPhasePrimary, kPhaseShadow, kPhaseReflection, kPhaseVirtual, kPhaseCount };
 
 struct PhaseClock {
@@ -187,16 +180,6 @@ struct PhaseClock {
         if (enabled) ticks[phase] += now() - start;
     }
 };
-
-/// `wallSeconds` shared out pro rata of the clock's ticks per phase.
-inline PhaseSeconds sharePhaseSeconds(const PhaseClock& clock, double wallSeconds) {
-    std::uint64_t sum = 0;
-    for (int i = 0; i < kPhaseCount; ++i) sum += clock.ticks[i];
-    if (sum == 0) return {};
-    auto share = [&](int phase) { return wallSeconds * double(clock.ticks[phase]) / double(sum); };
-    return {share(kPhasePrimary), share(kPhaseShadow), share(kPhaseReflection),
-            share(kPhaseVirtual)};
-}
 
 /// What the tile loop does with the hits of a stream, called by followHits and tracePaths in
 /// this order per stream: prepareHits once; per hit, endAtBackground for a path that leaves
