@@ -14,7 +14,11 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "compare/detail/compare.h"
+#include "compare/detail/diagnosis.h"
+#include "compare/detail/metadata.h"
 #include "compare/detail/metrics.h"
+#include "compare/detail/perceptual.h"
 #include "compare/detail/pixels.h"
 #include "core/aov.h"
 #include "core/error.h"

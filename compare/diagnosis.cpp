@@ -17,6 +17,8 @@
 
 #include <fmt/format.h>
 
+#include "compare/detail/compare.h"
+#include "compare/detail/diagnosis.h"
 #include "compare/detail/pixels.h"
 #include "core/aov.h"
 #include "core/image.h"

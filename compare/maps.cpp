@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 
+#include "compare/detail/compare.h"
 #include "compare/detail/pixels.h"
 #include "core/error.h"
 

@@ -15,7 +15,7 @@
 
 #include <fmt/format.h>
 
-#include "compare/detail/pixels.h"
+#include "compare/detail/metadata.h"
 #include "core/aov.h"
 #include "core/error.h"
 

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "compare/detail/compare.h"
 #include "compare/detail/metrics.h"
 #include "core/error.h"
 #include "core/threads.h"

@@ -6,7 +6,8 @@
 #include <algorithm>
 #include <vector>
 
-#include "compare/detail/pixels.h"
+#include "compare/detail/compare.h"
+#include "compare/detail/perceptual.h"
 #include "core/detail/oiio_plugin.h"
 #include "core/error.h"
 

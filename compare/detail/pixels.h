@@ -1,15 +1,13 @@
 #pragma once
-// Private to compare/: how one pixel's compared values are read, encoded and measured, and the
-// row-parallel loop every pass uses. Shared by the metrics, the diagnosis, the hints and the maps,
-// so that a pixel's error is computed one way only.
+// Private to compare/, header-only: how one pixel's compared values are read, encoded and
+// measured. Shared by the metrics, the diagnosis, the hints and the maps, so that a pixel's error
+// is computed one way only.
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <functional>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -122,65 +120,5 @@ enum PixelState : std::uint8_t {
     kWarns = 4,      ///< a colour channel over the warn threshold
     kFailing = kFails | kNonfinite,
 };
-
-/// Whether `cls` fails the verdict without a budget of its own (docs/compare.md, the verdict).
-bool hasNoBudget(ArtifactClass cls);
-
-/// Runs `body(y)` for every row y in [0, height) on up to `threads` workers (0 = all cores).
-/// Rows are independent, so results combined afterwards in row order do not depend on the
-/// thread count.
-void forEachRow(int height, int threads, const std::function<void(int)>& body);
-
-/// Reference AOV planes the diagnosis reads (null where the image lacks the channel).
-struct AovPlanes {
-    const float* mirror = nullptr;
-    const float* bounces = nullptr;
-    const float* objectId = nullptr;
-    const float* receiver = nullptr;
-    const float* shadow = nullptr;
-    const float* shadowLayers = nullptr;
-    const float* z = nullptr;
-    const float* stencil = nullptr;
-};
-
-/// The AOV planes `image` has.
-AovPlanes aovPlanes(const Image& image);
-
-/// The mirror object ids of the `virtual<id>.R/G/B` channels of `image`, ascending, each with
-/// all three planes.
-struct VirtualImage {
-    int mirrorId = 0;
-    ColourPlanes planes;
-};
-std::vector<VirtualImage> virtualImages(const Image& image);
-
-/// What the metadata of the pair said (compare/metadata.cpp). Throws stencilref::Error when one
-/// image's metadata contradicts itself, or the pair must be refused.
-ProvenanceReport checkProvenance(const ImageInfo& reference, const ImageInfo& test,
-                                 const CompareConfig& config, std::vector<std::string>& notes);
-
-/// Inputs of the diagnosis pass (compare/diagnosis.cpp).
-struct DiagnosisInput {
-    const Image* reference = nullptr;
-    const Image* test = nullptr;
-    const CompareConfig* config = nullptr;
-    ColourPlanes referenceColour, testColour;
-    std::vector<ComparedAov> aovs;
-    const std::uint8_t* state = nullptr;  ///< PixelState bits per pixel
-    std::optional<double> shadowAlpha;
-};
-
-/// Classifies every failing pixel. `classMap` receives the class of every pixel.
-Diagnosis diagnose(const DiagnosisInput& input, std::vector<ArtifactClass>& classMap);
-
-/// The AOVs a reference needs for the diagnosis.
-inline constexpr std::array<const char*, 5> kDiagnosisAovs = {
-    aov::kMirror, aov::kObjectId, aov::kReceiver, aov::kShadow, aov::kZ};
-
-/// The names of the kDiagnosisAovs that `channels` lacks.
-std::vector<std::string> missingDiagnosisAovs(const std::vector<std::string>& channels);
-
-/// Yee's metric through OpenImageIO (compare/perceptual.cpp).
-PerceptualResult measurePerceptual(const Image& reference, const Image& test, int threads);
 
 }  // namespace stencilref::compare::detail
