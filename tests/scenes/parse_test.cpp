@@ -18,6 +18,7 @@
 #include "core/json.h"
 #include "scenes/limits.h"
 #include "scenes/scenes.h"
+#include "tests/support/expect_error.h"
 
 namespace stencilref::scenes {
 namespace {
@@ -48,14 +49,7 @@ Scene parse(const json& j) { return parseScene(j.dump(), "demo.json"); }
 
 /// Parses `j` and expects an Error at `pointer` whose message is `message`.
 void expectError(const json& j, const std::string& pointer, const std::string& message) {
-    try {
-        parse(j);
-        ADD_FAILURE() << "expected an error at " << pointer;
-    } catch (const Error& e) {
-        EXPECT_EQ(e.file(), "demo.json");
-        EXPECT_EQ(e.location(), pointer) << e.what();
-        EXPECT_EQ(e.message(), message) << e.what();
-    }
+    stencilref::testing::expectErrorAt([&] { parse(j); }, "demo.json", pointer, message);
 }
 
 TEST(SceneFormat, ParsesTheExampleWithRolesPlanesAndMaterials) {
@@ -191,13 +185,8 @@ TEST(SceneFormat, DegenerateCamerasAreRefused) {
 /// at `pointer` whose message is `message`.
 void expectTextError(const std::string& text, const std::string& pointer,
                      const std::string& message) {
-    try {
-        parseScene(text, "written.json");
-        ADD_FAILURE() << "expected an error at " << pointer;
-    } catch (const Error& e) {
-        EXPECT_EQ(e.location(), pointer) << e.what();
-        EXPECT_EQ(e.message(), message) << e.what();
-    }
+    stencilref::testing::expectErrorAt([&] { parseScene(text, "written.json"); }, "written.json",
+                                       pointer, message);
 }
 
 /// A scene file with `camera` inside the camera object and `rest` after the objects.

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "scenes/scenes.h"
+#include "tests/support/expect_error.h"
 #include "validate/expectations.h"
 
 namespace stencilref::validate {
@@ -32,14 +33,7 @@ Parsed parseText(const std::string& text) {
 Parsed parse(const json& j) { return parseText(j.dump()); }
 
 void expectError(const json& j, const std::string& pointer, const std::string& message) {
-    try {
-        parse(j);
-        ADD_FAILURE() << "expected an error at " << pointer;
-    } catch (const Error& e) {
-        EXPECT_EQ(e.file(), "v.json");
-        EXPECT_EQ(e.location(), pointer) << e.what();
-        EXPECT_EQ(e.message(), message) << e.what();
-    }
+    stencilref::testing::expectErrorAt([&] { parse(j); }, "v.json", pointer, message);
 }
 
 TEST(SceneExpectations, AbsentMeansTheSceneExpectsNothing) {
@@ -204,7 +198,9 @@ TEST(SceneExpectations, ADuplicateClassFarDownALongListIsFoundAtItsPointer) {
     list.erase(list.size() - 1);
     j["expect"]["naive"] = list;
     const Parsed s = parse(j);
-    const VariantExpectation& naive = s.expectations.at(0).expect.at(1);
+    // nlohmann::json orders the keys: "naive" before "stencil".
+    const VariantExpectation& naive = s.expectations.at(0).expect.at(0);
+    ASSERT_EQ(naive.variant, "naive");
     ASSERT_EQ(naive.classes.size(), kNames);
     EXPECT_EQ(naive.classes.front(), "class0");
     EXPECT_EQ(naive.classes.back(), "class" + std::to_string(kNames - 1));

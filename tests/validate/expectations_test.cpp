@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "scenes/scenes.h"
+#include "tests/support/expect_error.h"
 #include "validate/expectations.h"
 
 namespace stencilref::validate {
@@ -28,14 +29,7 @@ void check(const scenes::Scene& scene) {
 void expectError(const std::string& expect, const std::string& pointer,
                  const std::string& message) {
     const scenes::Scene scene = sceneWith(expect);
-    try {
-        check(scene);
-        ADD_FAILURE() << "expected an error at " << pointer;
-    } catch (const Error& e) {
-        EXPECT_EQ(e.file(), "v.json");
-        EXPECT_EQ(e.location(), pointer) << e.what();
-        EXPECT_EQ(e.message(), message) << e.what();
-    }
+    stencilref::testing::expectErrorAt([&] { check(scene); }, "v.json", pointer, message);
 }
 
 TEST(ExpectationNames, VariantsAreStencilNaiveAndTheSevenToggles) {
