@@ -340,7 +340,7 @@ private:
         m_steps.emplace_back();
     }
 
-    static constexpr double kDiffScale = 10.0;
+    static constexpr double kDiffScale = compare::kDefaultDiffScale;
 
     const Context& m_ctx;
     fs::path m_file;

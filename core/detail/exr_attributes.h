@@ -5,10 +5,13 @@
 #include <filesystem>
 #include <string>
 
+#include "core/image.h"
+
 namespace stencilref::detail {
 
-/// The 4-byte magic number that starts every OpenEXR file.
-inline constexpr unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+/// The magic number that starts every OpenEXR file: core/image.h's kExrMagic, as a pointer for
+/// the byte comparisons of the readers.
+inline constexpr const unsigned char* kExrMagic = stencilref::kExrMagic.data();
 
 /// Checks the attribute sizes of an OpenEXR file's headers against the file's size, before
 /// OpenEXR reads them: it allocates the size an attribute declares before reading its value, so
