@@ -60,15 +60,19 @@ set_tests_properties(Validate.BundledSuiteIsAsExpectedAndMatchesTheGoldens PROPE
     LABELS validate TIMEOUT 1200)
 
 # validate --bundled from the build tree: the scenes are found beside the executable as they are
-# when installed (cmake/StencilrefInstall.cmake links them there); without scenes or --bundled
-# the command says what it expected.
+# when installed (cmake/StencilrefInstall.cmake links them there), and the suite exits 0; without
+# scenes or --bundled the command says what it expected and exits 2.
 add_test(NAME Validate.BundledFindsTheScenesBesideTheExecutable
-         COMMAND stencilref validate --bundled --only mirror-and-shadow
-                 --out "${STENCILREF_TEST_OUTPUT_DIR}/bundled-flag")
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:stencilref>
+                 "-DARGUMENTS=validate$<SEMICOLON>--bundled$<SEMICOLON>--only$<SEMICOLON>mirror-and-shadow$<SEMICOLON>--out$<SEMICOLON>${STENCILREF_TEST_OUTPUT_DIR}/bundled-flag"
+                 "-DREGEX=validate: 3 rows: 3 pass, 0 fail, 0 error"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/support/expect_output.cmake")
 set_tests_properties(Validate.BundledFindsTheScenesBesideTheExecutable PROPERTIES
-    LABELS validate PASS_REGULAR_EXPRESSION "validate: 3 rows: 3 pass, 0 fail, 0 error")
+    LABELS validate)
 add_test(NAME Validate.WithoutScenesOrBundledIsAnError
-         COMMAND stencilref validate --out "${STENCILREF_TEST_OUTPUT_DIR}/no-scenes")
-set_tests_properties(Validate.WithoutScenesOrBundledIsAnError PROPERTIES
-    LABELS validate
-    PASS_REGULAR_EXPRESSION "^stencilref: error: validate: expected scene files or folders, or --bundled")
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:stencilref>
+                 "-DARGUMENTS=validate$<SEMICOLON>--out$<SEMICOLON>${STENCILREF_TEST_OUTPUT_DIR}/no-scenes"
+                 "-DREGEX=^stencilref: error: validate: expected scene files or folders, or --bundled"
+                 -DEXIT=2 -DSTREAM=stderr
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/support/expect_output.cmake")
+set_tests_properties(Validate.WithoutScenesOrBundledIsAnError PROPERTIES LABELS validate)
