@@ -1,6 +1,6 @@
-# validate tests: the vocabulary of scene expectations, the report's JSON round trip and errors,
-# merging shards, the writers' escaping and structure, and the page itself in headless Chromium
-# (skipped where it is not installed).
+# validate tests: the schema and vocabulary of scene expectations, the report's JSON round trip
+# and errors, merging shards, the writers' escaping and structure, and the page itself in headless
+# Chromium (skipped where it is not installed).
 stencilref_add_test(validate TIMEOUT 120
     expectation_schema_test.cpp
     expectations_test.cpp
