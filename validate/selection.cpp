@@ -49,7 +49,8 @@ std::vector<fs::path> listScenes(const std::vector<fs::path>& inputs, bool recur
     }
     if (scenes.empty()) {
         std::sort(unsearched.begin(), unsearched.end());
-        throw Error("validate",
+        // The input, where there is one, so that a folder named like a scene is named.
+        throw Error(inputs.size() == 1 ? inputs.front().string() : std::string("validate"),
                     unsearched.empty()
                         ? std::string("no scene files (*.json) in the inputs given")
                         : fmt::format("no scene files (*.json) in the inputs given; subfolders "

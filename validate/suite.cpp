@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -15,6 +16,7 @@
 
 #include "compare/compare.h"
 #include "core/aov.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/tool.h"
@@ -42,6 +44,10 @@ struct TimedOut {};
 struct Context {
     const SuiteOptions& options;
     int threadsPerJob = 1;
+    /// The goldens --update-goldens writes, one set each: staged as the scenes run, renamed
+    /// into place at the end once no input of the run is one of them (pushed under the mutex).
+    std::vector<std::unique_ptr<OutputSet>>* goldens = nullptr;
+    std::mutex* goldensMutex = nullptr;
 };
 
 /// The settings of one expectation set's reference.
@@ -245,7 +251,13 @@ private:
         for (const char* ext : {".exr", ".png"}) {
             const fs::path file = m_ctx.options.testDir / (stem + ext);
             std::error_code ec;
-            if (!fs::exists(file, ec)) continue;
+            const fs::file_status status = fs::status(file, ec);
+            if (!fs::exists(status)) continue;
+            // A FIFO or device would block or never end: only files are read.
+            if (!fs::is_regular_file(status))
+                throw Error(file.string(),
+                            "is not a regular file (a folder, FIFO or device is not "
+                            "read as an image under test)");
             m_inputs.push_back(file);
             m_testFile = file;
             steps.push_back(TestImageStep{relativeTo(file, m_ctx.options.outDir)});
@@ -295,8 +307,12 @@ private:
         row.images.diff = diff.generic_string();
         row.images.classes = classes.generic_string();
         row.images.diffScale = kDiffScale;
-        steps.push_back(CompareStep{refName(s), testExr, config, diff.generic_string(), kDiffScale,
-                                    classes.generic_string()});
+        // With --test the command compares the user's own file (the report's copy is not there
+        // when the commands run in a folder beside the report).
+        const std::string testArgument =
+            m_ctx.options.testDir.empty() ? testExr : relativeTo(m_testFile, m_ctx.options.outDir);
+        steps.push_back(CompareStep{refName(s), testArgument, config, diff.generic_string(),
+                                    kDiffScale, classes.generic_string()});
     }
 
     /// The scene file as the row's commands name it: relative to the report folder, where the
@@ -316,7 +332,12 @@ private:
         const fs::path path = goldenPath(s);
         if (m_ctx.options.updateGoldens) {
             makeFolder(path.parent_path());
-            writeImage(reference, path);
+            auto golden = std::make_unique<OutputSet>();
+            for (const fs::path& input : m_inputs) golden->protectInput(input);
+            golden->add(path);
+            stageImage(*golden, reference, path);
+            const std::lock_guard lock(*m_ctx.goldensMutex);
+            m_ctx.goldens->push_back(std::move(golden));
             ++m_goldensWritten;
             return;
         }
@@ -372,8 +393,13 @@ std::vector<std::string> unusedTestFiles(const fs::path& testDir, const std::set
         if (!entry.is_regular_file(ec)) continue;
         const std::string name = entry.path().filename().string();
         if (used.count(name)) continue;
-        const std::string first = name.substr(0, name.find('.'));
-        if (leftOut.count(first)) continue;
+        // A left-out scene's images are <stem>.png|.exr and <stem>.<variant>.png|.exr; stems
+        // may hold dots themselves.
+        if (std::any_of(leftOut.begin(), leftOut.end(), [&](const std::string& stem) {
+                return name.size() > stem.size() && name.compare(0, stem.size(), stem) == 0 &&
+                       name[stem.size()] == '.';
+            }))
+            continue;
         unused.push_back(name);
     }
     std::sort(unused.begin(), unused.end());
@@ -395,11 +421,29 @@ SuiteResult runSuite(const SuiteOptions& options) {
             return options.names.keeps(p.stem().string());
         });
         if (!anyInSuite)
-            throw Error("validate",
+            throw Error(options.names.exclude.empty() ? "--only"
+                        : options.names.only.empty()  ? "--exclude"
+                                                      : "--only, --exclude",
                         "the name filter keeps no scene (names are file stems: demo, not "
                         "demo.json)");
         std::erase_if(scenes,
                       [&](const fs::path& p) { return !options.names.keeps(p.stem().string()); });
+    }
+
+    // Scenes of one name in different folders would share a golden in one --goldens folder.
+    if ((options.checkGoldens || options.updateGoldens) && !options.goldenDir.empty()) {
+        std::map<std::string, fs::path> byName;
+        for (const fs::path& p : all) {
+            if (!options.names.keeps(p.stem().string())) continue;
+            const auto [it, fresh] = byName.emplace(p.stem().string(), p);
+            if (!fresh)
+                throw Error(p.string(),
+                            fmt::format("has the name of {}: both would use the goldens {} in "
+                                        "--goldens {}; rename one, or leave out --goldens to "
+                                        "keep each scene's goldens beside it",
+                                        it->second.string(), p.stem().string() + ".<set>.exr",
+                                        options.goldenDir.string()));
+        }
     }
 
     SuiteResult result;
@@ -415,7 +459,9 @@ SuiteResult runSuite(const SuiteOptions& options) {
     const int cores = options.threads > 0 ? options.threads : hardware;
     const int jobs = std::clamp(options.jobs > 0 ? options.jobs : cores, 1,
                                 std::max(1, std::min(cores, int(scenes.size()))));
-    Context ctx{options, std::max(1, cores / jobs)};
+    std::vector<std::unique_ptr<OutputSet>> goldens;
+    std::mutex goldensMutex;
+    Context ctx{options, std::max(1, cores / jobs), &goldens, &goldensMutex};
     // Mesa reads LP_NUM_THREADS once, when the process's first context is made: set it before
     // any job starts, so that every rasterizer shares the jobs' division of the cores.
     setenv("LP_NUM_THREADS", std::to_string(ctx.threadsPerJob).c_str(), 1);
@@ -452,6 +498,15 @@ SuiteResult runSuite(const SuiteOptions& options) {
             report.environment.mesaVersion = gl->mesaVersion;
             report.environment.llvmVersion = gl->llvmVersion;
         }
+    }
+    if (options.updateGoldens) {
+        // No golden may replace an input of the run (a link to a texture, say), nor any scene
+        // of the suite: checked by device and inode before any golden is renamed into place.
+        for (const auto& golden : goldens) {
+            for (const fs::path& p : all) golden->protectInput(p);
+            for (const fs::path& input : result.inputs) golden->protectInput(input);
+        }
+        for (const auto& golden : goldens) golden->commit();
     }
     // "Updated" only when something was written: a run whose scenes all failed updated nothing.
     report.goldensUpdated = options.updateGoldens && result.goldensWritten > 0;

@@ -9,6 +9,7 @@
 #include <fmt/ranges.h>
 
 #include "core/aov.h"
+#include "core/error.h"
 
 namespace stencilref::validate::detail {
 namespace fs = std::filesystem;
@@ -46,6 +47,12 @@ GoldenCheck checkGolden(const fs::path& path, const Image& fresh, const std::str
                         compare::CompareConfig config) {
     GoldenCheck check;
     try {
+        // A FIFO or device would block or never end: only a file is read as a golden.
+        std::error_code ec;
+        const fs::file_status status = fs::status(path, ec);
+        if (fs::exists(status) && !fs::is_regular_file(status))
+            throw Error(path.string(),
+                        "is not a regular file (a folder, FIFO or device is not read as a golden)");
         const Image golden = readImage(path);
         const std::string isa = metaOf(golden, aov::kMetaCpuIsa);
         const std::string embree = metaOf(golden, aov::kMetaEmbreeVersion);
