@@ -48,30 +48,61 @@ void checkSource(const fs::path& shardDir, const std::string& file) {
     }
 }
 
-/// Copies the regular file `from` (opened without following a link) to the new file `to`.
+/// Copies the regular file `from` (opened without following a link) of at most
+/// kMaxShardFileBytes to the new file `to`, block by block.
 void copyBytes(const fs::path& from, const fs::path& to) {
     const int in = ::open(from.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
     if (in < 0) throw Error(from.string(), fmt::format("cannot open: {}", std::strerror(errno)));
-    struct stat st {};
-    if (::fstat(in, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const auto fail = [&](const std::string& what) {
         ::close(in);
-        throw Error(from.string(), "is not a regular file");
-    }
-    std::string bytes;
-    std::array<char, 1 << 16> buffer{};
-    for (;;) {
-        const ssize_t n = ::read(in, buffer.data(), buffer.size());
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) {
-            const int why = errno;
-            ::close(in);
-            throw Error(from.string(), fmt::format("cannot read: {}", std::strerror(why)));
-        }
-        if (n == 0) break;
-        bytes.append(buffer.data(), std::size_t(n));
+        throw Error(from.string(), what);
+    };
+    struct stat st {};
+    if (::fstat(in, &st) != 0 || !S_ISREG(st.st_mode)) fail("is not a regular file");
+    if (std::uintmax_t(st.st_size) > kMaxShardFileBytes)
+        fail(fmt::format("is {} bytes, over the limit of {} for a row file", st.st_size,
+                         kMaxShardFileBytes));
+    try {
+        writeAtomically(to, [&](const fs::path& temporary) {
+            const int out =
+                ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+            if (out < 0)
+                throw Error(from.string(), fmt::format("cannot copy into the merged report: {}",
+                                                       std::strerror(errno)));
+            const auto refuse = [&](const std::string& what) {
+                ::close(out);
+                throw Error(from.string(), what);
+            };
+            std::array<char, 1 << 16> buffer{};
+            std::uintmax_t total = 0;
+            for (;;) {
+                const ssize_t n = ::read(in, buffer.data(), buffer.size());
+                if (n < 0 && errno == EINTR) continue;
+                if (n < 0) refuse(fmt::format("cannot read: {}", std::strerror(errno)));
+                if (n == 0) break;
+                // The file may grow while it is read: the limit holds for what is read.
+                total += std::uintmax_t(n);
+                if (total > kMaxShardFileBytes)
+                    refuse(fmt::format("is over the limit of {} bytes for a row file",
+                                       kMaxShardFileBytes));
+                for (ssize_t done = 0; done < n;) {
+                    const ssize_t w = ::write(out, buffer.data() + done, std::size_t(n - done));
+                    if (w < 0 && errno == EINTR) continue;
+                    if (w < 0)
+                        refuse(fmt::format("cannot copy into the merged report: {}",
+                                           std::strerror(errno)));
+                    done += w;
+                }
+            }
+            if (::close(out) != 0)
+                throw Error(from.string(), fmt::format("cannot copy into the merged report: {}",
+                                                       std::strerror(errno)));
+        });
+    } catch (...) {
+        ::close(in);
+        throw;
     }
     ::close(in);
-    writeFileAtomically(to, bytes);
 }
 
 }  // namespace
