@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -90,13 +91,13 @@ int runRaster(const RasterOptions& options);
 
 /// `stencilref validate SCENE|DIR ... | --bundled --out DIR [...]`.
 struct ValidateOptions {
-    std::vector<std::string> inputs;  ///< scene files and folders
-    bool recursive = false;           ///< folders include their subfolders
-    bool bundled = false;             ///< also the bundled scenes (cli/bundled.h)
-    std::string out;                  ///< the report folder
-    int jobs = 0;                     ///< scenes in parallel, 0 = one per core
-    int threads = 0;                  ///< cores in all, 0 = every core
-    std::string shard;                ///< "i/n", or empty
+    std::vector<std::string> inputs;   ///< scene files and folders
+    bool recursive = false;            ///< folders include their subfolders
+    bool bundled = false;              ///< also the bundled scenes (cli/bundled.h)
+    std::string out;                   ///< the report folder
+    int jobs = 0;                      ///< scenes in parallel, 0 = one per core
+    int threads = 0;                   ///< cores in all, 0 = every core
+    std::optional<std::string> shard;  ///< "i/n"; unset without --shard (an empty one is an error)
     int spp = 1;
     std::vector<std::string> only;     ///< globs over scene names; empty: all
     std::vector<std::string> exclude;  ///< globs over scene names left out

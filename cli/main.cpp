@@ -2,6 +2,7 @@
 // (cli/<name>.cpp) and is registered here; errors print once, exit codes follow diff(1). What a
 // user sees (outputs, JSON keys, exit codes, the error line) is documented in docs/cli.md.
 
+#include <csignal>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -39,6 +40,9 @@ std::string commandName(const CLI::App& app) {
 
 int main(int argc, char** argv) {
     using namespace stencilref;
+    // A file-size limit (ulimit -f) would kill the process with SIGXFSZ, its temporary files
+    // left behind; ignored, the write fails with EFBIG and is reported like a full disk.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{
         "stencilref: proves, pixel by pixel, whether a stencil-buffer rasterizer draws\n"
         "planar mirrors and planar shadows correctly, against an Embree ray tracer.\n"

@@ -39,6 +39,15 @@ validate::Shard parseShard(const std::string& text) {
     return shard;
 }
 
+/// Whether `path` is the folder `dir` or lies below it, both resolved as far as they exist.
+bool isInside(const fs::path& path, const fs::path& dir) {
+    std::error_code ec;
+    const fs::path p = fs::weakly_canonical(fs::absolute(path), ec);
+    const fs::path d = fs::weakly_canonical(fs::absolute(dir), ec);
+    const fs::path relative = p.lexically_relative(d);
+    return !relative.empty() && *relative.begin() != "..";
+}
+
 /// Prints one line per row that is not a pass, then the totals.
 void printSummary(const validate::Report& report, const fs::path& out) {
     std::size_t counts[4] = {};
@@ -166,7 +175,7 @@ int runValidate(const ValidateOptions& o) {
     if (o.bundled) options.inputs.push_back(bundledScenesDir());
     options.jobs = o.jobs;
     options.threads = o.threads;
-    if (!o.shard.empty()) options.shard = parseShard(o.shard);
+    if (o.shard) options.shard = parseShard(*o.shard);
     options.spp = o.spp;
     for (const std::string& glob : o.only) validate::checkGlob("--only", glob);
     for (const std::string& glob : o.exclude) validate::checkGlob("--exclude", glob);
@@ -195,6 +204,11 @@ int runValidate(const ValidateOptions& o) {
     if (!options.goldenDir.empty()) folder.protectInput(options.goldenDir);
     RunOutputs jsonOutput;
     if (!o.json.empty()) {
+        // The report folder is replaced whole: a file inside it would be lost with the old one.
+        if (o.json != "-" && isInside(o.json, o.out))
+            throw Error(o.json, fmt::format("is inside the report folder {}, which the run "
+                                            "replaces whole; report.json there holds the same text",
+                                            o.out));
         jsonOutput.protect(validate::listScenes(options.inputs, options.recursive));
         jsonOutput.addText(o.json);
     }
@@ -209,9 +223,11 @@ int runValidate(const ValidateOptions& o) {
     for (std::size_t k = 0; k < report.rows.size(); ++k)
         report.rows[k].commands = renderCommands(result.steps[k]);
     validate::writeReport(report, folder.partial());
-    folder.commit();
+    // --json first: a run whose --json cannot be written (a full disk, /dev/full) fails with
+    // the old report in place, as a run that fails anywhere else does.
     jsonOutput.stageText(o.json, validate::reportJson(report));
     jsonOutput.commit();
+    folder.commit();
     for (const std::string& name : result.unusedTestFiles)
         fmt::print(stderr,
                    "stencilref: warning: {}: matches no scene of the suite (expected "
@@ -249,6 +265,11 @@ int runMerge(const MergeOptions& o) {
     std::vector<validate::Report> shards;
     for (const std::string& dir : o.shards) {
         folder.protectInput(dir);
+        // A shard is a report its next run replaces whole, the merged report inside it too.
+        if (isInside(o.out, dir))
+            throw Error(o.out, fmt::format("is inside the shard {}, which its next run replaces "
+                                           "whole: choose a folder outside the shards",
+                                           dir));
         dirs.emplace_back(dir);
         shards.push_back(validate::readShardReport(dir));
     }
