@@ -836,6 +836,15 @@ def family_verdicts():
     case(fam, "test-misspelled-variant-warned", ["validate", "s.json", "--test", "T", "--out",
                                                  "rt5"], d, 0, outputs=["rt5"],
          err_has="s.stencl.png")
+    # A left-out scene with dots in its name: its image is not "unused".
+    write(os.path.join(d, "d.o.t.json"), scene_text())
+    os.makedirs(os.path.join(d, "T4"))
+    shutil.copy(os.path.join(d, "T", "s.exr"), os.path.join(d, "T4", "s.exr"))
+    write(os.path.join(d, "T4", "d.o.t.png"), png_bytes(8, 6, [[0] * 24] * 6))
+    case(fam, "test-left-out-dotted-scene-not-warned",
+         ["validate", "s.json", "d.o.t.json", "--test", "T4", "--only", "s", "--out", "rt6"], d,
+         0, outputs=["rt6"], check=lambda r: ["warned about d.o.t.png"] if b"d.o.t.png" in r.err
+         else [])
     # Goldens.
     case(fam, "check-goldens-missing", ["validate", "s.json", "--check-goldens", "--out",
                                         "rg1"], d, 2, outputs=["rg1"])
