@@ -209,10 +209,12 @@ int runValidate(const ValidateOptions& o) {
             throw Error(o.json, fmt::format("is inside the report folder {}, which the run "
                                             "replaces whole; report.json there holds the same text",
                                             o.out));
-        jsonOutput.protect(validate::listScenes(options.inputs, options.recursive));
+        jsonOutput.protect(validate::listScenes(options.inputs, options.recursive,
+                                                {fs::path(o.out), folder.partial()}));
         jsonOutput.addText(o.json);
     }
     options.outDir = folder.partial();
+    options.reportFolder = o.out;
 
     validate::SuiteResult result = validate::runSuite(options);
     for (const fs::path& input : result.inputs) {

@@ -14,7 +14,14 @@
 namespace stencilref::validate {
 namespace fs = std::filesystem;
 
-std::vector<fs::path> listScenes(const std::vector<fs::path>& inputs, bool recursive) {
+std::vector<fs::path> listScenes(const std::vector<fs::path>& inputs, bool recursive,
+                                 const std::vector<fs::path>& skip) {
+    const auto skipped = [&](const fs::path& dir) {
+        return std::any_of(skip.begin(), skip.end(), [&](const fs::path& s) {
+            std::error_code ec;
+            return !s.empty() && fs::equivalent(dir, s, ec);
+        });
+    };
     std::set<fs::path> scenes;
     std::vector<std::string> unsearched;
     const auto take = [&](const fs::directory_entry& entry) {
@@ -31,7 +38,14 @@ std::vector<fs::path> listScenes(const std::vector<fs::path>& inputs, bool recur
                 fs::recursive_directory_iterator it(
                     input, fs::directory_options::skip_permission_denied, ec);
                 if (ec) throw Error(input.string(), "cannot list the folder: " + ec.message());
-                for (const fs::directory_entry& entry : it) take(entry);
+                for (; it != fs::recursive_directory_iterator(); it.increment(ec)) {
+                    if (it->is_directory(ec) && skipped(it->path())) {
+                        it.disable_recursion_pending();
+                        continue;
+                    }
+                    take(*it);
+                }
+                if (ec) throw Error(input.string(), "cannot list the folder: " + ec.message());
             } else {
                 fs::directory_iterator it(input, ec);
                 if (ec) throw Error(input.string(), "cannot list the folder: " + ec.message());

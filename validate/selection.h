@@ -22,9 +22,12 @@ struct Shard {
 /// The scene files `inputs` name, sorted by path, before sharding and filtering: a file as it
 /// is, a folder for the `*.json` files in it and, with `recursive`, in its subfolders. Throws
 /// stencilref::Error for an input that is neither a file nor a folder, and when there are no
-/// scene files at all (saying which subfolders were not searched).
+/// scene files at all (saying which subfolders were not searched). The folders `skip` (the
+/// report being written and its partial copy) are not searched: a report inside a scene folder
+/// holds report.json, which is no scene.
 std::vector<std::filesystem::path> listScenes(const std::vector<std::filesystem::path>& inputs,
-                                              bool recursive = false);
+                                              bool recursive = false,
+                                              const std::vector<std::filesystem::path>& skip = {});
 
 /// The scenes of shard `shard` of `scenes` (sorted): every n-th, starting at the i-th.
 std::vector<std::filesystem::path> shardScenes(const std::vector<std::filesystem::path>& scenes,

@@ -411,7 +411,8 @@ std::vector<std::string> unusedTestFiles(const fs::path& testDir, const std::set
 SuiteResult runSuite(const SuiteOptions& options) {
     const auto start = Clock::now();
     const double cpuStart = detail::processCpuSeconds();
-    const std::vector<fs::path> all = listScenes(options.inputs, options.recursive);
+    const std::vector<fs::path> all =
+        listScenes(options.inputs, options.recursive, {options.reportFolder, options.outDir});
     const std::map<fs::path, std::string> folders = rowFolders(all);
     std::vector<fs::path> scenes = options.shard ? shardScenes(all, *options.shard) : all;
     std::set<std::string> leftOut;

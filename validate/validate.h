@@ -29,6 +29,8 @@ struct SuiteOptions {
     /// report's paths are relative to it, and the scene paths in the commands climb out of it
     /// as they would from the report folder beside it.
     std::filesystem::path outDir;
+    /// The report folder outDir will replace (--out): with outDir, not searched for scenes.
+    std::filesystem::path reportFolder;
     /// Scenes run in parallel; 0 = as many as there are cores. Threads per job are the cores
     /// divided by the jobs, so that jobs × threads never exceed the cores.
     int jobs = 1;

@@ -903,6 +903,12 @@ def family_arguments():
     write(os.path.join(d, "loop", "l.json"), scene_text())
     case(fam, "recursive-link-loop", ["validate", "loop", "-r", "--out", "rl"], d, 0,
          outputs=["rl"], timeout=30)
+    # A report inside the scene folder is not searched for scenes: a rerun works.
+    write(os.path.join(d, "sc", "a.json"), scene_text())
+    for k in (1, 2):
+        case(fam, "recursive-report-inside-scenes-run-%d" % k, ["validate", "sc", "-r", "--out",
+                                                                "sc/report"], d, 0,
+             outputs=["sc/report"])
     os.makedirs(os.path.join(d, "nested", "deeper"))
     write(os.path.join(d, "nested", "deeper", "n.json"), scene_text())
     case(fam, "subfolders-named-without-recursive", ["validate", "nested", "--out", "rn"], d,
