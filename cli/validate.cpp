@@ -216,20 +216,25 @@ int runValidate(const ValidateOptions& o) {
     options.outDir = folder.partial();
     options.reportFolder = o.out;
 
-    validate::SuiteResult result = validate::runSuite(options);
-    for (const fs::path& input : result.inputs) {
-        folder.protectInput(input);
-        jsonOutput.protect(input);
+    validate::SuiteResult result;
+    try {
+        result = validate::runSuite(options);
+        for (const fs::path& input : result.inputs) {
+            folder.protectInput(input);
+            jsonOutput.protect(input);
+        }
+        for (std::size_t k = 0; k < result.report.rows.size(); ++k)
+            result.report.rows[k].commands = renderCommands(result.steps[k]);
+        validate::writeReport(result.report, folder.partial());
+        // --json first: a run whose --json cannot be written (a full disk, /dev/full) fails with
+        // the old report in place, as a run that fails anywhere else does.
+        jsonOutput.stageText(o.json, validate::reportJson(result.report));
+        jsonOutput.commit();
+        folder.commit();
+    } catch (const Error& e) {
+        throw folder.located(e);
     }
-    validate::Report& report = result.report;
-    for (std::size_t k = 0; k < report.rows.size(); ++k)
-        report.rows[k].commands = renderCommands(result.steps[k]);
-    validate::writeReport(report, folder.partial());
-    // --json first: a run whose --json cannot be written (a full disk, /dev/full) fails with
-    // the old report in place, as a run that fails anywhere else does.
-    jsonOutput.stageText(o.json, validate::reportJson(report));
-    jsonOutput.commit();
-    folder.commit();
+    const validate::Report& report = result.report;
     for (const std::string& name : result.unusedTestFiles)
         fmt::print(stderr,
                    "stencilref: warning: {}: matches no scene of the suite (expected "
@@ -276,9 +281,13 @@ int runMerge(const MergeOptions& o) {
         shards.push_back(validate::readShardReport(dir));
     }
     const validate::Report merged = validate::mergeReports(shards);
-    validate::copyShardFiles(shards, dirs, folder.partial());
-    validate::writeReport(merged, folder.partial());
-    folder.commit();
+    try {
+        validate::copyShardFiles(shards, dirs, folder.partial());
+        validate::writeReport(merged, folder.partial());
+        folder.commit();
+    } catch (const Error& e) {
+        throw folder.located(e);
+    }
     if (!o.quiet) printSummary(merged, folder.out());
     return merged.exitCode();
 }

@@ -136,6 +136,19 @@ fs::path folderOf(const fs::path& path) {
     return path.has_parent_path() ? path.parent_path() : fs::path(".");
 }
 
+/// Writes `size` bytes at `data` to `fd`, retrying short writes and EINTR. Returns 0, or the
+/// errno of the write that failed (ENOSPC on a full disk).
+int writeAll(int fd, const char* data, std::size_t size) {
+    while (size > 0) {
+        const ssize_t written = ::write(fd, data, size);
+        if (written < 0 && errno == EINTR) continue;
+        if (written <= 0) return written < 0 ? errno : EIO;
+        data += written;
+        size -= std::size_t(written);
+    }
+    return 0;
+}
+
 void writeThrough(const OutputTarget& out, const fs::path& content) {
     const std::string name = out.requested.string();
     std::ifstream in(content, std::ios::binary);
@@ -145,21 +158,13 @@ void writeThrough(const OutputTarget& out, const fs::path& content) {
     const int fd = ::open(out.target.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
     if (fd < 0) throw Error(name, fmt::format("cannot open for writing: {}", std::strerror(errno)));
     std::array<char, 1 << 16> buffer;
-    bool ok = true;
-    while (ok && in) {
+    int failure = 0;
+    while (failure == 0 && in) {
         in.read(buffer.data(), std::streamsize(buffer.size()));
-        const char* p = buffer.data();
-        for (std::streamsize left = in.gcount(); ok && left > 0;) {
-            const ssize_t written = ::write(fd, p, std::size_t(left));
-            if (written < 0 && errno == EINTR) continue;
-            ok = written > 0;
-            p += written;
-            left -= written;
-        }
+        failure = writeAll(fd, buffer.data(), std::size_t(in.gcount()));
     }
-    const int writeErrno = errno;
     ::close(fd);
-    if (!ok) throw Error(name, fmt::format("cannot write: {}", std::strerror(writeErrno)));
+    if (failure != 0) throw Error(name, fmt::format("cannot write: {}", std::strerror(failure)));
 }
 
 }  // namespace
@@ -286,11 +291,15 @@ void OutputSet::commit() {
 
 void OutputSet::stageBytes(const fs::path& output, std::string_view bytes) {
     stage(output, [&](const fs::path& temporary) {
-        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(output.string(), "cannot open the file for writing");
-        out.write(bytes.data(), std::streamsize(bytes.size()));
-        out.close();
-        if (!out) throw Error(output.string(), "cannot write the file");
+        const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+        if (fd < 0)
+            throw Error(output.string(),
+                        fmt::format("cannot open the file for writing: {}", std::strerror(errno)));
+        int failure = writeAll(fd, bytes.data(), bytes.size());
+        if (::close(fd) != 0 && failure == 0) failure = errno;
+        if (failure != 0)
+            throw Error(output.string(),
+                        fmt::format("cannot write the file: {}", std::strerror(failure)));
     });
 }
 

@@ -9,9 +9,16 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <set>
+#include <string>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace stencilref::validate {
@@ -35,6 +42,79 @@ bool isWithin(const fs::path& inner, const fs::path& outer) {
     return true;
 }
 
+/// The manifest's own limit: a report of a million files is far below it.
+constexpr std::uintmax_t kMaxManifestBytes = 256u << 20;
+
+/// Every entry below `folder` (files, folders, links, not followed), relative, generic, the
+/// manifest itself left out.
+std::set<std::string> entriesBelow(const fs::path& folder) {
+    std::set<std::string> entries;
+    std::error_code ec;
+    for (fs::recursive_directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string entry = it->path().lexically_relative(folder).generic_string();
+        if (entry != kReportManifest) entries.insert(entry);
+    }
+    if (ec) throw Error(folder.string(), "cannot list the folder: " + ec.message());
+    return entries;
+}
+
+/// The entries the manifest of the report in `folder` lists; nullopt when it has none.
+std::optional<std::set<std::string>> manifestOf(const fs::path& folder, const std::string& name) {
+    const fs::path file = folder / kReportManifest;
+    std::error_code ec;
+    const fs::file_status status = fs::symlink_status(file, ec);
+    if (!fs::exists(status)) return std::nullopt;
+    const std::uintmax_t size = fs::is_regular_file(status) ? fs::file_size(file, ec) : 0;
+    if (!fs::is_regular_file(status) || ec || size > kMaxManifestBytes)
+        throw Error(file.string(),
+                    "is not a stencilref report's manifest (a regular file of at "
+                    "most 256 MiB): the folder " +
+                        name + " is not replaced");
+    std::ifstream in(file, std::ios::binary);
+    const nlohmann::json manifest = nlohmann::json::parse(in, nullptr, false);
+    std::set<std::string> entries;
+    const auto list = manifest.is_object() ? manifest.find("entries") : manifest.end();
+    if (list == manifest.end() || !list->is_array())
+        throw Error(file.string(),
+                    "/entries: expected the list of the report's files; the folder " + name +
+                        " is not replaced");
+    for (const nlohmann::json& entry : *list)
+        if (entry.is_string()) entries.insert(entry.get<std::string>());
+    return entries;
+}
+
+/// Throws unless `target` may be replaced whole: missing, an empty folder, or a folder whose
+/// every entry a stencilref report wrote (its manifest lists them). Anything else in it, a file
+/// of the user's, would be lost with the old report.
+void checkReplaceable(const fs::path& target, const std::string& name) {
+    std::error_code ec;
+    const fs::file_status status = fs::symlink_status(target, ec);
+    if (!fs::exists(status)) return;
+    if (!fs::is_directory(status)) throw Error(name, "is not a folder");
+    if (fs::is_empty(target, ec)) return;
+    const std::optional<std::set<std::string>> written = manifestOf(target, name);
+    if (!written)
+        throw Error(name, fmt::format("holds files but is not a report stencilref wrote (it has no "
+                                      "{}): a run replaces the folder whole, so it must be new, "
+                                      "empty or a report",
+                                      kReportManifest));
+    for (const std::string& entry : entriesBelow(target))
+        if (!written->contains(entry))
+            throw Error(name, fmt::format("holds {}, which its report did not write: a run "
+                                          "replaces the folder whole, so move it out or choose "
+                                          "another --out",
+                                          entry));
+}
+
+/// Whether `file` is `prefix` then a process id, with ".old" after it or not: the names of the
+/// partial folders of runs into the same report.
+bool isPartialName(const std::string& file, const std::string& prefix) {
+    if (file.rfind(prefix, 0) != 0) return false;
+    std::string_view rest = std::string_view(file).substr(prefix.size());
+    if (rest.ends_with(".old")) rest.remove_suffix(4);
+    return !rest.empty() && rest.find_first_not_of("0123456789") == std::string_view::npos;
+}
+
 }  // namespace
 
 ReportFolder::ReportFolder(const fs::path& out) : m_out(out) {
@@ -45,6 +125,8 @@ ReportFolder::ReportFolder(const fs::path& out) : m_out(out) {
     const std::string leaf = m_target.filename().string();
     if (leaf.empty() || leaf == "." || leaf == ".." || m_target == m_target.root_path())
         throw Error(name, "cannot be a report folder (it has no name of its own)");
+    // Checked before the lock too, so that a refused --out leaves no lock file beside it.
+    checkReplaceable(m_target, name);
     std::error_code ec;
     fs::create_directories(parent, ec);
     if (ec) throw Error(parent.string(), "cannot make the folder: " + ec.message());
@@ -66,19 +148,11 @@ ReportFolder::ReportFolder(const fs::path& out) : m_out(out) {
                         : fmt::format("cannot lock {}: {}", lock.string(), std::strerror(why)));
     }
     try {
-        const fs::file_status status = fs::symlink_status(m_target, ec);
-        if (fs::exists(status)) {
-            if (!fs::is_directory(status)) throw Error(name, "is not a folder");
-            const bool empty = fs::is_empty(m_target, ec);
-            if (!empty && !fs::exists(m_target / "report.json", ec))
-                throw Error(name,
-                            "holds files but no report (report.json): a run replaces the folder "
-                            "whole, so it must be new, empty or a report");
-        }
+        checkReplaceable(m_target, name);  // again, now that no other run can change it
         // Partial folders left by interrupted runs: ours to remove, since we hold the lock.
         const std::string prefix = "." + leaf + ".partial-";
         for (const fs::directory_entry& entry : fs::directory_iterator(parent, ec))
-            if (entry.path().filename().string().rfind(prefix, 0) == 0)
+            if (isPartialName(entry.path().filename().string(), prefix))
                 fs::remove_all(entry.path(), ec);
         m_partial = parent / (prefix + std::to_string(::getpid()));
         fs::create_directory(m_partial, ec);
@@ -106,7 +180,21 @@ void ReportFolder::protectInput(const fs::path& input) const {
                                 m_out.string()));
 }
 
+Error ReportFolder::located(const Error& error) const {
+    const std::string& file = error.file();
+    const std::string partial = m_partial.string();
+    if (partial.empty() || file.rfind(partial, 0) != 0) return error;
+    return Error((m_out / fs::path(file.substr(partial.size())).relative_path()).string(),
+                 error.location(), error.message());
+}
+
 void ReportFolder::commit() {
+    // The manifest lets the next run tell this report from a folder of the user's.
+    nlohmann::json manifest = {{"stencilrefReport", 1}, {"entries", nlohmann::json::array()}};
+    for (const std::string& entry : entriesBelow(m_partial)) manifest["entries"].push_back(entry);
+    writeFileAtomically(
+        m_partial / kReportManifest,
+        manifest.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
     std::error_code ec;
     const bool old = fs::exists(fs::symlink_status(m_target, ec));
     if (!old) {

@@ -414,6 +414,58 @@ TEST(ReportFolder, CommitExchangesAndALeftPartialIsRemoved) {
         EXPECT_EQ(entry.find("partial"), std::string::npos) << entry;
 }
 
+// A folder is replaced only when its report wrote everything in it: a report.json of the user's
+// beside their own files, or a file added to a real report, is no licence to delete them.
+TEST(ReportFolder, AFolderWithFilesItsReportDidNotWriteIsRefusedAndKept) {
+    const fs::path root = scratch("foreign");
+    writeText(root / "scenes" / "a.json", tinyScene());
+    const fs::path project = root / "proj";
+    writeText(project / "report.json", "{}");
+    writeText(project / "thesis.tex", "x");
+    const std::string scenes = shellWord((root / "scenes").string());
+    auto r = runCli("validate " + scenes + " -q --out " + shellWord(project.string()));
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find("proj"), std::string::npos) << r.out;
+    EXPECT_EQ(readText(project / "thesis.tex"), "x");
+    // A real report, with a file of the user's added later inside a row folder.
+    const fs::path out = root / "out";
+    ASSERT_EQ(runCli("validate " + scenes + " -q --out " + shellWord(out.string())).status, 0);
+    ASSERT_TRUE(fs::exists(out / kReportManifest));
+    writeText(out / "a" / "notes.txt", "mine");
+    r = runCli("validate " + scenes + " -q --out " + shellWord(out.string()));
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find("a/notes.txt"), std::string::npos) << r.out;
+    EXPECT_EQ(readText(out / "a" / "notes.txt"), "mine");
+    fs::remove(out / "a" / "notes.txt");
+    EXPECT_EQ(runCli("validate " + scenes + " -q --out " + shellWord(out.string())).status, 0);
+}
+
+// Only the partial folders of runs (`.NAME.partial-PID`) are removed, and a refused --out leaves
+// no lock file beside it.
+TEST(ReportFolder, OnlyPartialFoldersAreRemovedAndARefusalLeavesNoLock) {
+    const fs::path root = scratch("partial-names");
+    writeText(root / ".out.partial-backup" / "notes.txt", "x");
+    writeText(root / ".out.partial-12.old" / "x", "old");
+    { ReportFolder folder(root / "out"); }
+    EXPECT_EQ(readText(root / ".out.partial-backup" / "notes.txt"), "x");
+    EXPECT_FALSE(fs::exists(root / ".out.partial-12.old"));
+    writeText(root / "scene.json", tinyScene());
+    EXPECT_THROW(ReportFolder{root / "scene.json"}, Error);
+    EXPECT_FALSE(fs::exists(root / ".scene.json.lock"));
+}
+
+// A report writer's error names the user's folder, not the partial one it writes into.
+TEST(ReportFolder, ErrorsNameTheReportFolderNotThePartialOne) {
+    const fs::path root = scratch("located");
+    ReportFolder folder(root / "out");
+    const Error e = folder.located(
+        Error((folder.partial() / "a" / "report.json").string(), "/rows", "cannot write the file"));
+    EXPECT_EQ(e.file(), (root / "out" / "a" / "report.json").string());
+    EXPECT_EQ(e.location(), "/rows");
+    const Error other = folder.located(Error("scene.json", "bad"));
+    EXPECT_EQ(other.file(), "scene.json");
+}
+
 // --- 5. Full disks -----------------------------------------------------------------------
 
 /// A 64 KiB tmpfs at `dir`, unmounted at the end; skips the test where mounting is not allowed.
@@ -456,6 +508,29 @@ TEST(FullDisk, PngOutputsSayNoSpaceAndKeepThePreviousFile) {
         EXPECT_NE(r.out.find("No space left on device"), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("old.png"), std::string::npos) << r.out;
         EXPECT_EQ(readText(root / "disk" / "old.png"), "previous") << command;
+    }
+}
+
+// Text outputs (--json, export) on a full disk say why, naming the user's file.
+TEST(FullDisk, TextOutputsSayNoSpace) {
+    const fs::path root = scratch("full-text");
+    const SmallDisk disk(root / "disk");
+    if (!disk.mounted()) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+    const fs::path scene = root / "s.json";
+    writeText(scene, tinyScene());
+    {
+        std::ofstream fill(root / "disk" / "fill", std::ios::binary);
+        const std::string block(4096, 'x');
+        for (int k = 0; k < 64 && fill; ++k) fill << block;
+    }
+    for (const std::string& command : {"info " + shellWord(scene.string()) + " --json " +
+                                           shellWord((root / "disk" / "i.json").string()),
+                                       "export " + shellWord(scene.string()) + " -o " +
+                                           shellWord((root / "disk" / "e.gltf").string())}) {
+        const auto r = runCli(command);
+        EXPECT_EQ(r.status, 2) << command << ": " << r.out;
+        EXPECT_NE(r.out.find("No space left on device"), std::string::npos) << r.out;
+        EXPECT_EQ(r.out.find(".stencilref-"), std::string::npos) << r.out;
     }
 }
 
