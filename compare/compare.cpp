@@ -318,6 +318,26 @@ std::vector<detail::ComparedAov> comparedAovs(const Image& reference, const Imag
     return aovs;
 }
 
+/// Rows the metrics pass takes between two looks at the deadline: a band of a 3840-wide image
+/// takes a few milliseconds.
+constexpr int kDeadlineRows = 64;
+
+/// `planes` moved on by `pixels` (to the first pixel of a band).
+detail::ColourPlanes advanced(detail::ColourPlanes planes, std::size_t pixels) {
+    for (const float*& lane : planes.lane)
+        if (lane) lane += pixels;
+    return planes;
+}
+
+std::vector<detail::ComparedAov> advanced(std::vector<detail::ComparedAov> aovs,
+                                          std::size_t pixels) {
+    for (detail::ComparedAov& a : aovs) {
+        a.reference += pixels;
+        a.test += pixels;
+    }
+    return aovs;
+}
+
 /// Without the diagnosis: the class map's failing pixels are `other` (or `nonfinite`).
 std::vector<ArtifactClass> genericClassMap(const std::uint8_t* state, std::size_t pixels) {
     std::vector<ArtifactClass> classMap(pixels);
@@ -360,8 +380,15 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
     const detail::ColourPlanes refColour = detail::colourPlanes(reference, config.compareAlpha);
     const detail::ColourPlanes testColour = detail::colourPlanes(test, config.compareAlpha);
     const std::vector<detail::ComparedAov> aovs = comparedAovs(reference, test, config);
-    pass.addRows(refColour, testColour, aovs, 0, reference.height());
+    const std::size_t width = std::size_t(reference.width());
+    for (int y = 0; y < reference.height(); y += kDeadlineRows) {
+        config.deadline.check(config.testName);
+        const std::size_t at = std::size_t(y) * width;
+        pass.addRows(advanced(refColour, at), advanced(testColour, at), advanced(aovs, at), y,
+                     std::min(kDeadlineRows, reference.height() - y));
+    }
     pass.finish();
+    config.deadline.check(config.testName);
     result.colourChannels =
         std::vector<std::string>(Image::kColourChannels, Image::kColourChannels + refColour.count);
     result.metrics = pass.metrics;
@@ -379,6 +406,7 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
         d.state = pass.state.get();
         d.shadowAlpha = result.provenance.shadowAlpha;
         result.diagnosis = detail::diagnose(d, classMap);
+        config.deadline.check(config.testName);
         for (const NotDiagnosable& n : result.diagnosis.impossible)
             result.notes.push_back(fmt::format("{} cannot occur: {}", className(n.cls), n.reason));
     } else {
@@ -394,8 +422,10 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
 
     if (config.perceptual)
         result.perceptual = detail::measurePerceptual(reference, test, config.threads);
+    config.deadline.check(config.testName);
     std::vector<std::string> hints;
     if (wantsHints(result.metrics)) hints = findHints(reference, test, config);
+    config.deadline.check(config.testName);
 
     detail::fillPercentiles(result.metrics, pass, config.threads);
     decideVerdict(result, config);
@@ -439,6 +469,7 @@ void BandComparison::addRows(const Image& reference, const Image& test, int y, i
     Impl& m = *m_impl;
     STENCILREF_CHECK_EQ(y, m.nextRow);
     STENCILREF_CHECK(rows >= 0 && rows <= reference.height() && rows <= test.height());
+    m.config.deadline.check(m.config.testName);
     m.pass.addRows(detail::colourPlanes(reference, m.config.compareAlpha),
                    detail::colourPlanes(test, m.config.compareAlpha),
                    comparedAovs(reference, test, m.config), y, rows);

@@ -2,6 +2,7 @@
 add_library(stencilref_core
     aov.cpp
     atomic_file.cpp
+    deadline.cpp
     error.cpp
     exr_attributes.cpp
     exr_file.cpp

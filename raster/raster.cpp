@@ -80,6 +80,24 @@ FrameRenderer::FrameRenderer(const scenes::Scene& scene, int threads, std::uint6
 
 FrameRenderer::~FrameRenderer() { m_context.makeCurrent(); }
 
+namespace {
+
+/// Checks a deadline around every pass: llvmpipe runs a pass's draws when they are issued or
+/// read back, so a pass is the smallest step that the host can stop between.
+class DeadlineHook final : public PassHooks {
+public:
+    DeadlineHook(const Deadline& deadline, std::string file)
+        : m_deadline(deadline), m_file(std::move(file)) {}
+    void beginPass() override { m_deadline.check(m_file); }
+    void endPass(const std::string&) override { m_deadline.check(m_file); }
+
+private:
+    const Deadline& m_deadline;
+    std::string m_file;
+};
+
+}  // namespace
+
 Image FrameRenderer::render(const RasterConfig& config, PassHooks* hooks, bool scenePassOnly) {
     scenes::checkRenderLimits({.spp = config.spp, .maxDepth = 1, .threads = config.threads});
     m_context.makeCurrent();
@@ -90,6 +108,8 @@ Image FrameRenderer::render(const RasterConfig& config, PassHooks* hooks, bool s
     m_gpu.setSubpixelSnap(config.subpixelBits);
     std::optional<PassDumper> dumper;
     std::vector<PassHooks*> allHooks;
+    DeadlineHook deadline(config.deadline, m_scene.path.string());
+    if (config.deadline.limited()) allHooks.push_back(&deadline);
     if (hooks) allHooks.push_back(hooks);
     if (!config.dumpPassesDir.empty())
         allHooks.push_back(&dumper.emplace(m_framebuffer, config.dumpPassesDir));
@@ -100,6 +120,7 @@ Image FrameRenderer::render(const RasterConfig& config, PassHooks* hooks, bool s
     const std::vector<glm::vec2> offsets = scenes::sampleOffsets(config.spp);
     std::vector<double> sum(std::size_t(w) * h * 3, 0.0);
     for (std::size_t s = 0; s < offsets.size(); ++s) {
+        config.deadline.check(m_scene.path.string());
         for (PassHooks* hook : allHooks) hook->beginSample(int(s));
         const glm::mat4 projection = jitteredProjection(m_scene.camera, offsets[s]);
         if (scenePassOnly)

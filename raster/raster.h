@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/aov.h"
+#include "core/deadline.h"
 #include "core/image.h"
 #include "scenes/limits.h"
 #include "scenes/scenes.h"
@@ -112,6 +113,9 @@ struct RasterConfig {
     int threads = 0;
     /// When not empty: colour and stencil PNGs after every pass, for debugging the technique.
     std::filesystem::path dumpPassesDir;
+    /// Checked before and after every pass and every sample: once it has passed, render throws
+    /// OverTimeError naming the scene file.
+    Deadline deadline;
 };
 
 /// What the GL context reports about itself.

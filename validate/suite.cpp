@@ -15,6 +15,7 @@
 
 #include "compare/compare.h"
 #include "core/aov.h"
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/tool.h"
@@ -34,9 +35,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-/// A scene over its time budget.
-struct TimedOut {};
 
 /// What every scene job shares.
 struct Context {
@@ -98,9 +96,7 @@ public:
     void run() {
         const auto start = Clock::now();
         // The limit is the scene's own, from its start: the scenes before it do not count.
-        if (m_ctx.options.timeoutSeconds > 0.0)
-            m_deadline = start + std::chrono::duration_cast<Clock::duration>(
-                                     std::chrono::duration<double>(m_ctx.options.timeoutSeconds));
+        m_deadline = Deadline::after(m_ctx.options.timeoutSeconds);
         try {
             m_inputs.push_back(m_file);
             m_scene = std::make_unique<scenes::Scene>(
@@ -111,9 +107,8 @@ public:
             std::vector<scenes::ExpectationSet> sets = m_scene->expectations;
             if (sets.empty()) sets.push_back(defaultSet());
             for (std::size_t s = 0; s < sets.size(); ++s) runSet(int(s), sets[s]);
-        } catch (const TimedOut&) {
-            errorRow(fmt::format("over the time limit of {} s",
-                                 formatNumber(m_ctx.options.timeoutSeconds)));
+        } catch (const OverTimeError& e) {
+            errorRow(e.message());
         } catch (const std::exception& e) {
             errorRow(e.what());
         }
@@ -147,9 +142,7 @@ private:
         return set;
     }
 
-    void checkTime() const {
-        if (m_deadline && Clock::now() > *m_deadline) throw TimedOut{};
-    }
+    void checkTime() const { m_deadline.check(m_file.string()); }
 
     /// The folder of set `s`'s files, relative to the report folder.
     fs::path setDir(int s) const { return fs::path(m_folder) / std::to_string(s); }
@@ -212,7 +205,7 @@ private:
                     compareRow(row, steps, reference, *test, set, v, s);
                 else if (row.status != RowStatus::Skip)
                     continue;
-            } catch (const TimedOut&) {
+            } catch (const OverTimeError&) {
                 throw;
             } catch (const std::exception& e) {
                 row.status = RowStatus::Error;
@@ -232,6 +225,7 @@ private:
             raster::RasterConfig config;
             config.protections = *raster::protectionsFromName(variant);
             config.spp = m_ctx.options.spp;
+            config.deadline = m_deadline;
             if (!m_rasterizer)
                 m_rasterizer =
                     std::make_unique<raster::Rasterizer>(*m_scene, 0, m_ctx.options.memoryLimit);
@@ -279,6 +273,7 @@ private:
         config.referenceName = refName(s);
         // Messages name the user's own file, not the report's copy of it.
         config.testName = m_ctx.options.testDir.empty() ? testExr : m_testFile.string();
+        config.deadline = m_deadline;
         const compare::CompareResult result = compare::compare(reference, test, config);
         checkTime();
         row.verdict = compare::statusName(result.status);
@@ -346,7 +341,7 @@ private:
     fs::path m_file;
     std::string m_name;
     std::string m_folder;
-    std::optional<Clock::time_point> m_deadline;
+    Deadline m_deadline;
     std::unique_ptr<scenes::Scene> m_scene;
     std::unique_ptr<raytrace::Tracer> m_tracer;
     std::unique_ptr<raster::Rasterizer> m_rasterizer;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/aov.h"
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "raster/raster.h"
@@ -674,6 +676,33 @@ TEST(Lights, OneMoreThanKMaxLightsIsRefused) {
         EXPECT_NE(std::string(e.what()).find("17 lights"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("at most 16"), std::string::npos) << e.what();
     }
+}
+
+// --- the deadline ------------------------------------------------------------------------------
+
+TEST(Deadline, APassedOneStopsTheRenderAndAFarOneChangesNoPixel) {
+    const Scene scene = makeLectureDemo(32, 24);
+    Rasterizer rasterizer(scene);
+    RasterConfig config;
+    const Image plain = rasterizer.render(config);
+
+    config.deadline = Deadline(Deadline::Clock::now() - std::chrono::seconds(1), 2.5);
+    try {
+        (void)rasterizer.render(config);
+        FAIL() << "a render past its deadline finished";
+    } catch (const OverTimeError& e) {
+        EXPECT_EQ(e.file(), "test-scene");
+        EXPECT_EQ(e.message(), "over the time limit of 2.5 s");
+    }
+
+    // Stopped between passes, the Rasterizer draws the next frame whole.
+    config.deadline = Deadline::after(3600.0);
+    const Image timed = rasterizer.render(config);
+    ASSERT_EQ(timed.channelNames(), plain.channelNames());
+    for (std::size_t c = 0; c < plain.channelNames().size(); ++c)
+        EXPECT_TRUE(
+            std::equal(plain.channel(c).begin(), plain.channel(c).end(), timed.channel(c).begin()))
+            << plain.channelNames()[c];
 }
 
 }  // namespace
