@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/image.h"
 
@@ -122,6 +123,10 @@ struct CompareConfig {
     std::string testName = "test";
     /// Worker threads; 0 = all cores. The result is the same whatever the count.
     int threads = 0;
+    /// Checked between bands of rows and between the comparison's phases: once it has passed,
+    /// the comparison throws OverTimeError naming the test image (testName). No pixel of a
+    /// result depends on it.
+    Deadline deadline;
 };
 
 /// The fail percentage that applies to a comparison with (`diagnosed`) or without the diagnosis:
@@ -239,6 +244,9 @@ struct Diagnosis {
 /// The advisory perceptual metric.
 struct PerceptualResult {
     std::size_t pixelsFailed = 0;  ///< pixels Yee's metric sees as different
+    /// Pixels with a NaN or Inf in R, G or B of either image: not comparable, so not given to
+    /// the metric (they fail the verdict as `nonfinite` pixels anyway).
+    std::size_t nonfinitePixels = 0;
     double maxError = 0.0;
     int x = 0, y = 0;  ///< the worst pixel
 };
@@ -367,12 +375,19 @@ struct FileComparison {
     std::optional<Image> referenceImage, testImage;
 };
 
+/// Whether a comparison with `config` reads channel `name` of an image file: R, G, B, A, the
+/// AOVs of docs/aov.md, the virtual images and the channels asked for. compareFiles reads no
+/// other channel (a file's other channels cost neither time to convert nor memory).
+bool readsChannel(const std::string& name, const CompareConfig& config);
+
 /// Reads and compares two image files (EXR or PNG, as readImage reads them), the one way every
 /// caller compares files. Without the diagnosis (the reference lacks the AOVs), the perceptual
 /// metric or kept images, no pixel is needed twice: the pair is compared in bands as it is read
-/// (BandComparison), and read whole once more only for the hints when the test differs nearly
-/// everywhere; otherwise each is read whole, one after the other, and compared by compare().
-/// The result is the same either way. Throws stencilref::Error naming the file.
+/// (BandComparison), keeping whole only what findHints reads (R, G, B and hintsReadChannel), so
+/// that failing pixels get their hints without a second read; otherwise each is read whole, one
+/// after the other, and compared by compare(). Either way each file is read once, only its
+/// channels that readsChannel accepts, and the result is the same. Throws stencilref::Error
+/// naming the file.
 FileComparison compareFiles(const std::filesystem::path& reference,
                             const std::filesystem::path& test, const CompareConfig& config,
                             const FileReadOptions& options = {});
@@ -391,6 +406,10 @@ void setHints(CompareResult& result, std::vector<std::string> hints);
 /// adds them whenever a pixel fails.
 std::vector<std::string> findHints(const Image& reference, const Image& test,
                                    const CompareConfig& config);
+/// Whether findHints reads channel `name` of the reference besides R, G, B (the AOVs that say
+/// where the mirrors and shadows are, where the reference has them); of the test it reads only
+/// R, G, B.
+bool hintsReadChannel(const std::string& name);
 
 /// |reference − test| × scale as a heat map (black, red, yellow, white as the difference grows
 /// to 1), the largest over the compared colour channels, in the config's space; nonfinite pixels

@@ -7,6 +7,7 @@
 // only where the reference is smooth enough to be interpolated between pixel centres.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <optional>
@@ -22,6 +23,9 @@
 namespace stencilref::compare::detail {
 
 namespace {
+
+/// The reference's AOVs the hints read where it has them (hintsReadChannel).
+constexpr std::array<const char*, 3> kHintAovs = {aov::kMirror, aov::kReceiver, aov::kShadow};
 
 /// About this many samples judge each correction.
 constexpr double kSamples = 16384.0;
@@ -414,6 +418,11 @@ std::vector<std::string> findHints(const Image& reference, const Image& test,
                         "fail instead of {:.1f} %",
                         c.what, 100.0 * c.share, 100.0 * c.base));
     return hints;
+}
+
+bool hintsReadChannel(const std::string& name) {
+    return std::any_of(detail::kHintAovs.begin(), detail::kHintAovs.end(),
+                       [&](const char* aov) { return name == aov; });
 }
 
 }  // namespace stencilref::compare

@@ -19,14 +19,18 @@
 #include <utility>
 
 #include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfDoubleAttribute.h>
+#include <OpenEXR/ImfFloatAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <sys/mman.h>
 
+#include "core/aov.h"
 #include "core/atomic_file.h"
 #include "core/detail/exr_attributes.h"
 #include "core/detail/exr_file.h"
@@ -311,6 +315,10 @@ struct FileHeader {
     bool floatingPoint = false;
     bool exr = false;
     std::map<std::string, std::string> strings;  ///< string attributes, by name
+    /// Scalar int, float and double attributes as text (the shortest that reads back), by name.
+    std::map<std::string, std::string> numbers;
+    /// The type of every other attribute, by name.
+    std::map<std::string, std::string> otherTypes;
 };
 
 /// The first 8 bytes of `path` (zeros where it is shorter).
@@ -335,9 +343,19 @@ FileHeader exrHeader(const Imf::InputFile& in) {
         header.channels.emplace_back(c.name());
     header.floatingPoint = true;
     header.exr = true;
-    for (auto a = h.begin(); a != h.end(); ++a)
-        if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&a.attribute()))
+    for (auto a = h.begin(); a != h.end(); ++a) {
+        const Imf::Attribute& attribute = a.attribute();
+        if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&attribute))
             header.strings[a.name()] = text->value();
+        else if (const auto* i = dynamic_cast<const Imf::IntAttribute*>(&attribute))
+            header.numbers[a.name()] = std::to_string(i->value());
+        else if (const auto* f = dynamic_cast<const Imf::FloatAttribute*>(&attribute))
+            header.numbers[a.name()] = formatNumber(f->value());
+        else if (const auto* d = dynamic_cast<const Imf::DoubleAttribute*>(&attribute))
+            header.numbers[a.name()] = formatNumber(d->value());
+        else
+            header.otherTypes[a.name()] = attribute.typeName();
+    }
     return header;
 }
 
@@ -352,6 +370,8 @@ FileHeader oiioHeader(const detail::OiioInput& in) {
     header.floatingPoint = in.floatingPoint;
     header.exr = in.formatName == "openexr";
     header.strings = in.strings;
+    header.numbers = in.numbers;
+    header.otherTypes = in.otherTypes;
     return header;
 }
 
@@ -400,7 +420,7 @@ void openImageFile(OpenFile& f, const std::filesystem::path& path, const char* w
         f.fail(std::filesystem::exists(path, ec) ? "not a regular file" : "no such file");
     detail::checkExrAttributeSizes(path, f.file, what);
     const std::array<unsigned char, 8> start = fileStart(path);
-    if (std::memcmp(start.data(), detail::kExrMagic, 4) == 0) {
+    if (std::memcmp(start.data(), kExrMagic.data(), kExrMagic.size()) == 0) {
         detail::useEveryCoreForExr();
         try {
             f.exr = std::make_unique<Imf::InputFile>(f.file.c_str());
@@ -439,6 +459,35 @@ struct ImageReader::Impl {
 
     [[noreturn]] void fail(const std::string& why) const { f.fail(why); }
 
+    /// Where each channel of the file goes: R, G, B, A keep slots 0..3; a grey file ("Y")
+    /// fills R, G and B; every other channel that `keep` accepts (all without one) follows in
+    /// byte-wise name order, which is the order OpenEXR stores channels in and so does not
+    /// depend on how a library sorts them. A channel left out has no target.
+    void placeChannels(const std::function<bool(const std::string&)>& keep) {
+        const std::vector<std::string>& names = f.header.channels;
+        const bool hasRgb = std::find(names.begin(), names.end(), "R") != names.end();
+        std::vector<std::string> extras;
+        for (const std::string& name : names) {
+            const bool colour = name == "R" || name == "G" || name == "B" || name == "A";
+            if (!colour && !(name == "Y" && !hasRgb)) extras.push_back(name);
+        }
+        std::sort(extras.begin(), extras.end());
+        if (std::adjacent_find(extras.begin(), extras.end()) != extras.end())
+            fail("two channels have the same name");
+        if (keep) std::erase_if(extras, [&](const std::string& name) { return !keep(name); });
+        channels.assign(std::begin(Image::kColourChannels), std::end(Image::kColourChannels));
+        channels.insert(channels.end(), extras.begin(), extras.end());
+        targets.assign(names.size(), {});
+        for (std::size_t c = 0; c < names.size(); ++c) {
+            if (names[c] == "Y" && !hasRgb) {
+                targets[c] = {0, 1, 2};
+                continue;
+            }
+            const auto at = std::find(channels.begin(), channels.end(), names[c]);
+            if (at != channels.end()) targets[c] = {std::size_t(at - channels.begin())};
+        }
+    }
+
     /// OpenEXR files are decoded by OpenEXR itself straight into the planes, through a frame
     /// buffer of one slice per channel: its threads decode and write whole chunks at once.
     /// Through OpenImageIO's interleaved strips (which ended inside OpenEXR's 16-row chunks,
@@ -451,10 +500,11 @@ struct ImageReader::Impl {
         const Imath::V2i origin(h.x, fileY);
         Imf::FrameBuffer frame;
         for (std::size_t c = 0; c < targets.size(); ++c)
-            frame.insert(
-                h.channels[c],
-                Imf::Slice::Make(Imf::FLOAT, band.channel(targets[c][0]).data(), origin, h.width,
-                                 rows, sizeof(float), std::size_t(h.width) * sizeof(float)));
+            if (!targets[c].empty())
+                frame.insert(h.channels[c],
+                             Imf::Slice::Make(Imf::FLOAT, band.channel(targets[c][0]).data(),
+                                              origin, h.width, rows, sizeof(float),
+                                              std::size_t(h.width) * sizeof(float)));
         try {
             f.exr->setFrameBuffer(frame);
             f.exr->readPixels(fileY, fileY + rows - 1);
@@ -496,39 +546,29 @@ ImageReader::ImageReader(const std::filesystem::path& path, int maxSide, const c
     if (h.y > std::numeric_limits<int>::max() - h.height)
         r.fail(fmt::format("data window starts at row {}, past the last row a file can have", h.y));
 
-    // Where each channel of the file goes: R, G, B, A keep slots 0..3; a grey file ("Y")
-    // fills R, G and B; every other channel follows in byte-wise name order, which is the order
-    // OpenEXR stores channels in and so does not depend on how a library sorts them.
-    const std::vector<std::string>& names = h.channels;
-    const bool hasRgb = std::find(names.begin(), names.end(), "R") != names.end();
-    std::vector<std::string> extras;
-    for (const std::string& name : names) {
-        const bool colour = name == "R" || name == "G" || name == "B" || name == "A";
-        if (!colour && !(name == "Y" && !hasRgb)) extras.push_back(name);
-    }
-    std::sort(extras.begin(), extras.end());
-    if (std::adjacent_find(extras.begin(), extras.end()) != extras.end())
-        r.fail("two channels have the same name");
-    r.channels.assign(std::begin(Image::kColourChannels), std::end(Image::kColourChannels));
-    r.channels.insert(r.channels.end(), extras.begin(), extras.end());
-    r.targets.resize(names.size());
-    for (std::size_t c = 0; c < names.size(); ++c) {
-        if (names[c] == "Y" && !hasRgb)
-            r.targets[c] = {0, 1, 2};
-        else
-            r.targets[c] = {std::size_t(std::find(r.channels.begin(), r.channels.end(), names[c]) -
-                                        r.channels.begin())};
-    }
+    r.placeChannels({});
 
     // 8- and 16-bit files (PNG textures) hold sRGB colour; float files (EXR) hold linear values.
     r.decodeSrgb = !h.floatingPoint && !h.exr;
 
     // The metadata: non-empty string attributes named "stencilref:<key>" (OpenImageIO leaves
     // empty strings out, and so does every path here).
-    const std::string_view prefix = detail::kMetadataPrefix;
-    for (const auto& [name, value] : h.strings)
-        if (name.size() > prefix.size() && name.starts_with(prefix) && !value.empty())
-            r.metadata[name.substr(prefix.size())] = value;
+    // A key stored as a number (`oiiotool --attrib stencilref:maxDepth 3` stores an int) is
+    // read as its text: compared as if absent, a differing sceneHash or shadowAlpha would pass.
+    // A key of any other type cannot be read as text: the file is refused.
+    const std::string_view prefix = aov::kMetadataPrefix;
+    const auto ours = [&](const std::string& name) {
+        return name.size() > prefix.size() && name.starts_with(prefix);
+    };
+    for (const auto* attributes : {&h.strings, &h.numbers})
+        for (const auto& [name, value] : *attributes)
+            if (ours(name) && !value.empty()) r.metadata[name.substr(prefix.size())] = value;
+    for (const auto& [name, type] : h.otherTypes)
+        if (ours(name))
+            r.fail(
+                fmt::format("its metadata attribute '{}' is of type {}, neither text nor a "
+                            "number",
+                            name, type));
 
     if (h.exr && !r.f.exr) {
         // OpenImageIO has given the header; OpenEXR reads the pixels. One open file is enough.
@@ -540,6 +580,22 @@ ImageReader::ImageReader(const std::filesystem::path& path, int maxSide, const c
             r.fail(e.what());
         }
     }
+    if (r.f.exr) {
+        // The image is the display window. A data window elsewhere (a crop, an overscan) would
+        // need pixels made up for what it leaves out, and could shift every pixel against the
+        // other image: refused. Equal windows at any origin are the whole image.
+        const Imath::Box2i& data = r.f.exr->header().dataWindow();
+        const Imath::Box2i& display = r.f.exr->header().displayWindow();
+        if (data != display) {
+            const auto box = [](const Imath::Box2i& b) {
+                return fmt::format("({}, {})..({}, {})", b.min.x, b.min.y, b.max.x, b.max.y);
+            };
+            r.fail(
+                fmt::format("its data window {} is not its display window {}: only files whose "
+                            "pixels cover the display window exactly are read",
+                            box(data), box(display)));
+        }
+    }
 }
 
 ImageReader::~ImageReader() = default;
@@ -548,6 +604,10 @@ int ImageReader::width() const { return m_impl->f.header.width; }
 int ImageReader::height() const { return m_impl->f.header.height; }
 const std::vector<std::string>& ImageReader::channelNames() const { return m_impl->channels; }
 const std::map<std::string, std::string>& ImageReader::metadata() const { return m_impl->metadata; }
+
+void ImageReader::keepChannels(const std::function<bool(const std::string&)>& keep) {
+    m_impl->placeChannels(keep);
+}
 
 Image ImageReader::makeBand(int rows) const {
     Image band(width(), std::clamp(rows, 1, height()));

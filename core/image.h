@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -183,6 +184,10 @@ public:
     const std::vector<std::string>& channelNames() const;
     /// The `stencilref:` metadata, prefix removed.
     const std::map<std::string, std::string>& metadata() const;
+    /// Reads only R, G, B, A and the other channels that `keep` accepts: channelNames(),
+    /// makeBand and readRows leave the others out, and no memory is spent on them (a file of
+    /// 300 channels costs what its kept ones cost). Before the first makeBand.
+    void keepChannels(const std::function<bool(const std::string&)>& keep);
     /// An image of width() × `rows` (at most height()) with channelNames(), to read bands into.
     Image makeBand(int rows) const;
     /// Reads rows y, y + 1, ... into the top rows of `band` (from makeBand) until the band or the

@@ -5,6 +5,7 @@ stencilref_add_test(compare
     diagnosis_test.cpp
     e2e_test.cpp
     extremes_test.cpp
+    hardening_test.cpp
     hints_test.cpp
     metrics_test.cpp
     subpixel_suite_test.cpp
