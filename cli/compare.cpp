@@ -35,7 +35,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ChannelResult, name, tolerance, meanError, ma
                                    pixelsOverTolerance)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(LayerReport, receiverPixels, referenceMultiple, testMultiple,
                                    disagree, disagreeBox)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PerceptualResult, pixelsFailed, maxError, x, y)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PerceptualResult, pixelsFailed, nonfinitePixels, maxError, x, y)
 
 void to_json(nlohmann::json& j, const Metrics& m) {
     j = {{"pixels", m.pixels},
@@ -276,11 +276,21 @@ std::vector<std::string> reportLines(const CompareOptions& o, const compare::Com
     } else {
         lines.push_back("  no diagnosis: the reference carries no AOVs (idiff's verdict)");
     }
-    if (r.perceptual)
-        lines.push_back(
-            fmt::format("  perceptual (Yee, advisory): {} pixels differ, worst at "
-                        "({}, {})",
-                        r.perceptual->pixelsFailed, r.perceptual->x, r.perceptual->y));
+    if (r.perceptual) {
+        const compare::PerceptualResult& p = *r.perceptual;
+        if (p.nonfinitePixels == r.metrics.pixels)
+            lines.push_back(fmt::format(
+                "  perceptual (Yee, advisory): not comparable, all {} pixels are NaN or Inf",
+                p.nonfinitePixels));
+        else
+            lines.push_back(fmt::format(
+                "  perceptual (Yee, advisory): {} pixels differ{}, worst at ({}, {})",
+                p.pixelsFailed,
+                p.nonfinitePixels == 0
+                    ? std::string()
+                    : fmt::format(" ({} not comparable: NaN or Inf)", p.nonfinitePixels),
+                p.x, p.y));
+    }
     for (const std::string& note : r.notes) lines.push_back("  note: " + note);
     for (const std::string& hint : r.hints) lines.push_back("  hint: " + hint);
     return lines;

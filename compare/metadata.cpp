@@ -54,7 +54,8 @@ std::optional<int> parseCount(const std::string& text, long lo) {
     return int(*n);
 }
 
-ImageMetadata readProvenance(const ImageInfo& image, const std::string& name) {
+ImageMetadata readProvenance(const ImageInfo& image, const std::string& name,
+                             std::vector<std::string>& notes) {
     ImageMetadata p;
     const auto& m = image.metadata;
     for (const char* key : aov::kMetadataKeys)
@@ -111,7 +112,16 @@ ImageMetadata readProvenance(const ImageInfo& image, const std::string& name) {
             throw contradiction(
                 fmt::format("{} is '{}', neither 'on' nor 'off'", aov::kMetaLayers, *layers));
         const bool channel = hasChannel(image, aov::kShadowLayers);
-        if ((*layers == "on") != channel)
+        if (*layers == "on" && !channel)
+            // A converted copy (`oiiotool s.exr --ch R,G,B -o s.png`) keeps the metadata of
+            // channels it dropped: what describes the file's own colour still holds.
+            notes.push_back(
+                fmt::format("{}: its metadata says {} is 'on' but the file has no {} "
+                            "channel (a converted copy keeps the metadata of channels "
+                            "it dropped): set aside, the image is compared as colour "
+                            "only",
+                            name, aov::kMetaLayers, aov::kShadowLayers));
+        else if ((*layers == "on") != channel)
             throw contradiction(fmt::format("{} is '{}' but the image has {} {} channel",
                                             aov::kMetaLayers, *layers, channel ? "a" : "no",
                                             aov::kShadowLayers));
@@ -147,8 +157,8 @@ ProvenanceReport checkProvenance(const ImageInfo& reference, const ImageInfo& te
                                  const CompareConfig& config, std::vector<std::string>& notes) {
     const std::string& refName = config.referenceName;
     const std::string& testName = config.testName;
-    const ImageMetadata ref = readProvenance(reference, refName);
-    const ImageMetadata tst = readProvenance(test, testName);
+    const ImageMetadata ref = readProvenance(reference, refName, notes);
+    const ImageMetadata tst = readProvenance(test, testName, notes);
     checkVirtualChannels(reference, refName);
     checkVirtualChannels(test, testName);
 

@@ -84,6 +84,19 @@ private:
     /// Float partial sums are moved into the row's doubles this often, so that they never sum
     /// more than a few hundred values.
     static constexpr int kFlushGroups = 64;
+    /// Values beyond ±this are compared in double: the square of their difference, or
+    /// kFlushGroups of them summed, or their sRGB encoding (12.92 × v), could pass float's
+    /// largest value (3.4e38).
+    static constexpr float kLargeValue = 1e18f;
+
+    /// |encoded r − encoded t| of compared channel `c`, in double, encoded as Encoder does.
+    double wideDifference(float r, float t, int c) const {
+        const auto encode = [&](double v) {
+            if (!m_in.encoder.srgb() || c >= 3) return v;
+            return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+        };
+        return r == t ? 0.0 : std::abs(encode(r) - encode(t));
+    }
 
     void flush() {
         for (int l = 0; l < 4; ++l) {
@@ -111,9 +124,21 @@ private:
             // Equal stored values are equal in any space: skip the transfer function.
             d[c] = simd::all(r[c] == t[c]) ? simd::vfloat4::Zero()
                                            : simd::abs(encodePlane(r[c], c) - encodePlane(t[c], c));
+            if (simd::any(simd::abs(r[c]) > simd::vfloat4(kLargeValue)) ||
+                simd::any(simd::abs(t[c]) > simd::vfloat4(kLargeValue))) {
+                // Encoded, squared or summed in float these would overflow to infinity: a single
+                // finite 3.4e38 made the RMSE inf. In double they stay finite.
+                for (int l = 0; l < 4; ++l) {
+                    const double wide = wideDifference(r[c][l], t[c][l], c);
+                    d[c][l] = float(wide);
+                    m_row.sumAbs += wide;
+                    m_row.sumSq += wide * wide;
+                }
+            } else {
+                m_abs += d[c];
+                m_sq += d[c] * d[c];
+            }
             e = simd::max(e, d[c]);
-            m_abs += d[c];
-            m_sq += d[c] * d[c];
         }
         e.store(m_error + (i - begin));
         for (int l = 0; l < 4; ++l) {
@@ -146,15 +171,20 @@ private:
             m_state[i - begin] = kNonfinite;
             return;
         }
-        const simd::vfloat4 d = simd::all(r == t)
-                                    ? simd::vfloat4::Zero()
-                                    : simd::abs(m_in.encoder.encode(r) - m_in.encoder.encode(t));
+        simd::vfloat4 d = simd::all(r == t)
+                              ? simd::vfloat4::Zero()
+                              : simd::abs(m_in.encoder.encode(r) - m_in.encoder.encode(t));
+        for (int c = 0; c < lanes; ++c) {
+            double wide = double(d[c]);
+            if (std::abs(r[c]) > kLargeValue || std::abs(t[c]) > kLargeValue) {
+                wide = wideDifference(r[c], t[c], c);
+                d[c] = float(wide);
+            }
+            m_row.sumAbs += wide;
+            m_row.sumSq += wide * wide;
+        }
         const float e = maxLane(d, lanes);
         m_error[i - begin] = e;
-        for (int c = 0; c < lanes; ++c) {
-            m_row.sumAbs += double(d[c]);
-            m_row.sumSq += double(d[c]) * double(d[c]);
-        }
         ++m_row.finite;
         if (double(e) > m_row.max.value) {
             int lane = 0;

@@ -4,6 +4,7 @@
 // OpenImageIO plugin (core/detail/oiio_plugin.h), loaded only when it is asked for.
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "compare/detail/pixels.h"
@@ -27,16 +28,34 @@ std::vector<float> interleavedRgb(const Image& image, int threads) {
     return pixels;
 }
 
+/// Sets to 0 in both buffers every pixel with a NaN or Inf in either, and counts them: Yee's
+/// metric sees no difference at a NaN (every comparison with it is false), so an all-NaN test
+/// would read "0 pixels differ". These pixels are reported as not compared instead.
+std::size_t setAsideNonfinite(std::vector<float>& a, std::vector<float>& b) {
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < a.size(); i += 3) {
+        bool finite = true;
+        for (std::size_t c = 0; c < 3; ++c)
+            finite = finite && std::isfinite(a[i + c]) && std::isfinite(b[i + c]);
+        if (finite) continue;
+        ++count;
+        for (std::size_t c = 0; c < 3; ++c) a[i + c] = b[i + c] = 0.0f;
+    }
+    return count;
+}
+
 }  // namespace
 
 PerceptualResult measurePerceptual(const Image& reference, const Image& test, int threads) {
     const stencilref::detail::OiioPlugin& oiio = stencilref::detail::oiioPlugin();
-    const std::vector<float> a = interleavedRgb(reference, threads);
-    const std::vector<float> b = interleavedRgb(test, threads);
+    std::vector<float> a = interleavedRgb(reference, threads);
+    std::vector<float> b = interleavedRgb(test, threads);
+    PerceptualResult r;
+    r.nonfinitePixels = setAsideNonfinite(a, b);
     const stencilref::detail::YeeResult yee =
         oiio.compareYee(a.data(), b.data(), reference.width(), reference.height(), threads);
-    PerceptualResult r;
-    r.pixelsFailed = std::size_t(std::max(0, yee.failed));
+    if (yee.failed < 0) throw Error({}, "the perceptual metric failed: " + yee.error);
+    r.pixelsFailed = std::size_t(yee.failed);
     r.maxError = yee.maxError;
     r.x = yee.x;
     r.y = yee.y;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -229,6 +230,10 @@ void runCompare(Input input) {
         const compare::FileComparison whole =
             compare::compareFiles(refPath, testPath, config, read);
         if (whole.inBands) fail("images kept for the maps, yet compared in bands");
+        // Finite values have finite sums: one finite 3.4e38 once made the RMSE inf.
+        const compare::Metrics& m = whole.result.metrics;
+        if (m.finitePixels > 0 && !(std::isfinite(m.rmse) && std::isfinite(m.meanError)))
+            fail("finite pixels gave a non-finite RMSE or mean error");
         // As the CLI without maps: in bands when the reference cannot be diagnosed, which must
         // agree with the whole comparison.
         if (!compare::canDiagnose(whole.reference.channels)) {
