@@ -101,6 +101,10 @@ struct VirtualChannel {
 /// (exactly as virtualChannel writes it); nullopt otherwise.
 std::optional<VirtualChannel> parseVirtualChannel(std::string_view name);
 
+/// The prefix of the image file attributes (EXR header attributes, PNG text) that hold an
+/// Image's metadata: `stencilref:<key>`, the keys below.
+inline constexpr std::string_view kMetadataPrefix = "stencilref:";
+
 // Metadata keys (EXR header attributes `stencilref:<key>`).
 inline constexpr const char* kMetaRenderer = "renderer";      ///< "raytrace" or "raster"
 inline constexpr const char* kMetaVariant = "variant";        ///< raster: the variant's name

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/image.h"
 
 namespace stencilref::detail {
 
@@ -97,7 +98,8 @@ void checkExrAttributeSizes(const std::filesystem::path& path, const std::string
                             const char* what) {
     std::ifstream in(path, std::ios::binary);
     unsigned char start[8] = {};
-    if (!in.read(reinterpret_cast<char*>(start), 8) || std::memcmp(start, kExrMagic, 4) != 0)
+    if (!in.read(reinterpret_cast<char*>(start), 8) ||
+        std::memcmp(start, kExrMagic.data(), kExrMagic.size()) != 0)
         return;
     const bool multiPart = (start[5] & 0x10) != 0;
     std::error_code ec;

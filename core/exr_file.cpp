@@ -18,6 +18,7 @@
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfThreading.h>
 
+#include "core/aov.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/threads.h"
@@ -75,7 +76,7 @@ void writeExr(const Image& image, const std::filesystem::path& temporary, const 
     header.insert("capDate", Imf::StringAttribute(""));
     for (const auto& [key, value] : image.metadata())
         if (!value.empty())
-            header.insert(std::string(kMetadataPrefix) + key, Imf::StringAttribute(value));
+            header.insert(std::string(aov::kMetadataPrefix) + key, Imf::StringAttribute(value));
     // One slice per plane, written in one call: OpenEXR compresses the chunks on every core,
     // straight from the planes.
     Imf::FrameBuffer frame;

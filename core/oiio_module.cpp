@@ -2,6 +2,7 @@
 // at run time, built as its own module so that only the commands that need it load it.
 
 #include <algorithm>
+#include <charconv>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -47,6 +48,13 @@ std::string oiioError(IO* io) {
     return joined.empty() ? std::string("unknown OpenImageIO error") : joined;
 }
 
+/// The shortest text that reads back as `x`.
+std::string shortest(float x) {
+    char text[32];
+    const auto end = std::to_chars(text, text + sizeof text, x).ptr;
+    return std::string(text, end);
+}
+
 class Input final : public OiioInput {
 public:
     Input(std::unique_ptr<OIIO::ImageInput> in) : m_in(std::move(in)), m_spec(m_in->spec()) {
@@ -59,9 +67,17 @@ public:
         depth = m_spec.depth;
         for (int c = 0; c < m_spec.nchannels; ++c) channelNames.push_back(m_spec.channel_name(c));
         floatingPoint = m_spec.format.is_floating_point();
-        for (const OIIO::ParamValue& attribute : m_spec.extra_attribs)
+        for (const OIIO::ParamValue& attribute : m_spec.extra_attribs) {
+            const std::string name = attribute.name().string();
             if (attribute.type() == OIIO::TypeString)
-                strings[attribute.name().string()] = attribute.get_string();
+                strings[name] = attribute.get_string();
+            else if (attribute.type() == OIIO::TypeInt)
+                numbers[name] = std::to_string(attribute.get_int());
+            else if (attribute.type() == OIIO::TypeFloat)
+                numbers[name] = shortest(attribute.get_float());
+            else
+                otherTypes[name] = attribute.type().c_str();
+        }
     }
 
     ~Input() override {

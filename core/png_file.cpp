@@ -8,16 +8,16 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <string_view>
 #include <vector>
 
 #include <png.h>
 #include <zlib.h>
 
+#include "core/aov.h"
 #include "core/error.h"
 
 namespace stencilref::detail {
-
-bool isPngSignature(const unsigned char* start) { return png_sig_cmp(start, 0, 8) == 0; }
 
 namespace {
 
@@ -177,7 +177,7 @@ bool readHeader(Png& p, Header& h) {
     int count = 0;
     png_get_text(p.png, p.info, &text, &count);
     for (int i = 0; i < count; ++i)
-        if (std::strncmp(text[i].key, "stencilref:", 11) == 0) h.plain = false;
+        if (std::string_view(text[i].key).starts_with(aov::kMetadataPrefix)) h.plain = false;
     return true;
 }
 

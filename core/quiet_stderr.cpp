@@ -10,13 +10,15 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "core/detail/png_file.h"
+
 namespace stencilref::detail {
 
 bool hasPngSignature(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
-    char bytes[8] = {};
-    in.read(bytes, sizeof bytes);
-    return in.gcount() == sizeof bytes && std::memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0;
+    unsigned char bytes[kPngSignature.size()] = {};
+    in.read(reinterpret_cast<char*>(bytes), sizeof bytes);
+    return in.gcount() == sizeof bytes && isPngSignature(bytes);
 }
 
 namespace {

@@ -7,9 +7,6 @@
 
 namespace stencilref::detail {
 
-/// The 4-byte magic number that starts every OpenEXR file.
-inline constexpr unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
-
 /// Checks the attribute sizes of an OpenEXR file's headers against the file's size, before
 /// OpenEXR reads them: it allocates the size an attribute declares before reading its value, so
 /// a 10 KB file declaring a 1.3 GB attribute cost an allocation of 1.3 GB per open (ten seconds

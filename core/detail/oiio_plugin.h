@@ -24,6 +24,10 @@ public:
     std::vector<std::string> channelNames;       ///< in the file's order
     bool floatingPoint = false;                  ///< the pixels are stored as floating-point values
     std::map<std::string, std::string> strings;  ///< the string attributes, by name
+    /// The scalar int and float attributes as text (the shortest that reads back), by name.
+    std::map<std::string, std::string> numbers;
+    /// The type (OpenImageIO's name of it) of every other attribute, by name.
+    std::map<std::string, std::string> otherTypes;
 
     /// Reads the file's rows y0 .. y1 − 1 (file coordinates) into `into`, channels interleaved,
     /// converted to float as OpenImageIO converts them; false with `error` (one line) if not.
@@ -49,7 +53,7 @@ struct OiioPlugin {
 };
 
 /// The version of the interface above: a module of another version is refused.
-inline constexpr int kOiioPluginVersion = 1;
+inline constexpr int kOiioPluginVersion = 2;
 /// The module's file name and its entry point (extern "C", returning const OiioPlugin*).
 inline constexpr const char* kOiioPluginFile = "stencilref_oiio.so";
 inline constexpr const char* kOiioPluginEntry = "stencilref_oiio_plugin";

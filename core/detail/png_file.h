@@ -4,7 +4,9 @@
 /// and any PNG libpng fails on, is read through OpenImageIO (core/detail/oiio_plugin.h), which
 /// keeps its values, metadata and error messages.
 
+#include <array>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -12,8 +14,14 @@
 
 namespace stencilref::detail {
 
+/// The 8 bytes that start every PNG file (the PNG specification, 5.2).
+inline constexpr std::array<unsigned char, 8> kPngSignature = {0x89, 'P',  'N',  'G',
+                                                               '\r', '\n', 0x1a, '\n'};
+
 /// Whether the 8 bytes `start` are PNG's signature.
-bool isPngSignature(const unsigned char* start);
+inline bool isPngSignature(const unsigned char* start) {
+    return std::memcmp(start, kPngSignature.data(), kPngSignature.size()) == 0;
+}
 
 /// An 8- or 16-bit grey or RGB PNG, not interlaced, with no transparency chunk, no offset other
 /// than in pixels, and no "stencilref:" text: for these OpenImageIO's reading is the plain

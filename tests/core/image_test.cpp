@@ -444,12 +444,12 @@ TEST_F(ImageFileTest, ExrWithHalfAndFloatChannelsIsReadAsFloat) {
 }
 
 TEST_F(ImageFileTest, GreyExrWithAnOffsetDataWindowIsReadFromItsFirstPixel) {
-    // Another renderer's file: one Y channel, a data window starting at (5, -3), 40 rows (three
-    // of OpenEXR's 16-row zip chunks, the last one short).
+    // Another renderer's file: one Y channel, a data window starting at (5, -3) and the display
+    // window the same, 40 rows (three of OpenEXR's 16-row zip chunks, the last one short).
     const fs::path path = dir() / "grey.exr";
     OIIO::ImageSpec spec(3, 40, 1, OIIO::TypeDesc::FLOAT);
-    spec.x = 5;
-    spec.y = -3;
+    spec.x = spec.full_x = 5;
+    spec.y = spec.full_y = -3;
     spec.channelnames = {"Y"};
     spec.attribute("compression", "zip");
     std::vector<float> pixels(3 * 40);
