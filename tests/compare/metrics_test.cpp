@@ -490,10 +490,13 @@ TEST(Refusals, MetadataThatContradictsItselfNamesTheFile) {
     EXPECT_EQ(refusal(ref, test),
               "test.exr: metadata contradicts itself: spp is 2 but sampleOffsets lists 1 offsets");
     test.metadata() = testing::renderMetadata("raster");
-    test.metadata()[aov::kMetaLayers] = "on";  // but no shadowLayers channel
-    EXPECT_EQ(refusal(ref, test),
-              "test.exr: metadata contradicts itself: layers is 'on' but the image has no "
+    Image layered = test;
+    layered.addChannel(aov::kShadowLayers);  // but layers is 'off'
+    EXPECT_EQ(refusal(ref, layered),
+              "test.exr: metadata contradicts itself: layers is 'off' but the image has a "
               "shadowLayers channel");
+    // The reverse, 'on' without the channel, is a converted copy's: set aside with a note
+    // (Metadata.LayersOfADroppedChannelAreSetAsideWithANoteAndOtherDisagreementStillRefused).
     test.metadata() = testing::renderMetadata("raster");
     test.metadata()[aov::kMetaShadowAlpha] = "half";
     EXPECT_NE(refusal(ref, test).find("shadowAlpha is 'half'"), std::string::npos);
