@@ -5,13 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "core/image.h"
-
 namespace stencilref::detail {
-
-/// The magic number that starts every OpenEXR file: core/image.h's kExrMagic, as a pointer for
-/// the byte comparisons of the readers.
-inline constexpr const unsigned char* kExrMagic = stencilref::kExrMagic.data();
 
 /// Checks the attribute sizes of an OpenEXR file's headers against the file's size, before
 /// OpenEXR reads them: it allocates the size an attribute declares before reading its value, so
