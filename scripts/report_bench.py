@@ -8,7 +8,9 @@ usage: scripts/report_bench.py STENCILREF [WORK_DIR]
 
 It writes two synthetic reports into WORK_DIR (default: a temporary folder, removed after):
 report.json and row PNGs (4K ones of random pixels, which PNG cannot compress: the costliest to
-decode), then lets `STENCILREF merge` write the page and the thumbnails, as validate does.
+decode) in a shard folder, then lets `STENCILREF merge` copy them into the report folder and
+write the page and the thumbnails, as validate does. REUSE=1 keeps the shard folders of an
+earlier run in WORK_DIR.
 Needs chromium, chromedriver and python3-selenium (scripts/install-deps.sh).
 """
 
@@ -72,15 +74,26 @@ def row_images(folder, name, width, height, seed):
     return paths, (x0, y0, x0 + 4, y0 + 4)
 
 
+def merge(stencilref, shard, folder):
+    """`stencilref merge SHARD --out FOLDER`: the page and thumbnails, as validate writes them."""
+    shutil.rmtree(folder, ignore_errors=True)  # the bench's own output: merge writes it anew
+    start = time.monotonic()
+    subprocess.run([stencilref, "merge", shard, "--out", folder, "-q"], check=False)
+    if not os.path.exists(os.path.join(folder, "index.html")):
+        sys.exit("report_bench: stencilref merge wrote no %s/index.html" % folder)
+    return time.monotonic() - start
+
+
 def make_report(folder, stencilref, count, width, height, distinct):
-    """A report of `count` rows in `folder`, over `distinct` sets of images, written by merge."""
-    if os.path.exists(os.path.join(folder, "report.json")) and os.environ.get("REUSE"):
-        start = time.monotonic()
-        subprocess.run([stencilref, "merge", folder, "--out", folder, "-q"], check=False)
-        return time.monotonic() - start
+    """A report of `count` rows in `folder`, over `distinct` sets of images: a shard's
+    report.json and images in FOLDER.shard, which merge copies into `folder`."""
+    shard = folder + ".shard"
+    if os.path.exists(os.path.join(shard, "report.json")) and os.environ.get("REUSE"):
+        return merge(stencilref, shard, folder)
+    shutil.rmtree(shard, ignore_errors=True)
     sets = []
     for k in range(distinct):
-        sets.append(row_images(folder, "img-%03d" % k, width, height, k))
+        sets.append(row_images(shard, "img-%03d" % k, width, height, k))
     rows, scenes = [], []
     for i in range(count):
         paths, box = sets[i % distinct]
@@ -112,11 +125,9 @@ def make_report(folder, stencilref, count, width, height, distinct):
         "rows": rows, "goldens": [], "goldensUpdated": False, "totalSeconds": 1.0,
         "cpuSeconds": 1.0, "slowestScene": None, "slowestSeconds": 0.0,
     }
-    with open(os.path.join(folder, "report.json"), "w") as f:
+    with open(os.path.join(shard, "report.json"), "w") as f:
         json.dump(report, f)
-    start = time.monotonic()
-    subprocess.run([stencilref, "merge", folder, "--out", folder, "-q"], check=False)
-    return time.monotonic() - start
+    return merge(stencilref, shard, folder)
 
 
 def browser(width, height):
@@ -147,6 +158,13 @@ def renderer_mb():
         except OSError:
             continue
     return best
+
+
+def main_thread(driver):
+    """The renderer main thread's cumulative seconds so far: all tasks, script, style, layout."""
+    metrics = driver.execute_cdp_cmd("Performance.getMetrics", {})["metrics"]
+    wanted = ("TaskDuration", "ScriptDuration", "RecalcStyleDuration", "LayoutDuration")
+    return {m["name"]: m["value"] for m in metrics if m["name"] in wanted}
 
 
 LIST_SHOWN = """
@@ -242,22 +260,28 @@ def bench_1000(folder, stencilref):
         driver.execute_async_script(LIST_SHOWN)
         built = driver.execute_script(
             "return performance.getEntriesByType('navigation')[0].domComplete")
+        # The renderer's main-thread time while scrolling (the DevTools protocol's cumulative
+        # counters), per frame: less noisy than the frame rate on a busy machine.
+        driver.execute_cdp_cmd("Performance.enable", {})
+        before = main_thread(driver)
         times = driver.execute_async_script(SCROLL)
+        after = main_thread(driver)
         gaps = [b - a for a, b in zip(times, times[1:])]
         filters = []
         for text in ("scene-05", "scene-0999", "", "scene-1", ""):
             filters.append(driver.execute_async_script(FILTER, text))
         mb = renderer_mb()
         # What this machine scrolls at all: 1000 rows of plain text, as tall as the report's.
-        with open(os.path.join(folder, "baseline.html"), "w") as f:
+        with open(os.path.join(folder + ".shard", "baseline.html"), "w") as f:
             f.write("<!DOCTYPE html><body style='margin:0;font:13px sans-serif'>" + "".join(
                 "<div style='height:88px;border-bottom:1px solid #ccc'>row %d</div>" % i
                 for i in range(1000)) + "</body>")
-        driver.get("file://%s/baseline.html" % folder)
+        driver.get("file://%s.shard/baseline.html" % folder)
         plain = driver.execute_async_script(SCROLL)
     finally:
         driver.quit()
     plain_fps = 1000.0 * (len(plain) - 1) / (plain[-1] - plain[0])
+    per_frame = {k: 1000.0 * (after[k] - before[k]) / len(gaps) for k in after}
     print("1000 rows (640 x 480; page by merge in %.1f s)" % made)
     print("  page built (domComplete): %.0f ms" % built)
     print("  scroll: %d frames in %.2f s = %.1f fps; frame interval median %.1f ms, "
@@ -265,8 +289,12 @@ def bench_1000(folder, stencilref):
           (len(gaps), (times[-1] - times[0]) / 1000.0,
            1000.0 * len(gaps) / (times[-1] - times[0]), statistics.median(gaps),
            sorted(gaps)[int(0.95 * (len(gaps) - 1))], max(gaps)))
+    print("  scroll, main thread per frame: %.1f ms in all (script %.1f, style %.1f, layout %.1f)"
+          % tuple(per_frame[k] for k in ("TaskDuration", "ScriptDuration", "RecalcStyleDuration",
+                                         "LayoutDuration")))
     print("  scroll, 1000 rows of plain text on the same machine: %.1f fps" % plain_fps)
-    print("  filter (input to next frame): %s ms" % ", ".join("%.0f" % t for t in filters))
+    print("  filter (input to next frame): %s ms; median %.0f ms" %
+          (", ".join("%.0f" % t for t in filters), statistics.median(filters)))
     print("  renderer memory: %.0f MB" % mb)
 
 
@@ -277,11 +305,7 @@ def main():
     work = sys.argv[2] if len(sys.argv) == 3 else tempfile.mkdtemp(prefix="report-bench-")
     try:
         for name, bench in (("4k", bench_4k), ("1000", bench_1000)):
-            folder = os.path.abspath(os.path.join(work, name))
-            if not os.environ.get("REUSE"):
-                shutil.rmtree(folder, ignore_errors=True)
-            os.makedirs(folder, exist_ok=True)
-            bench(folder, stencilref)
+            bench(os.path.abspath(os.path.join(work, name)), stencilref)
     finally:
         if len(sys.argv) == 2:
             shutil.rmtree(work, ignore_errors=True)

@@ -129,7 +129,8 @@ TEST(ReportBrowser, PageWorksInChromium) {
                               "ok next-region",    "ok diff-gain",           "ok keys-after-slider",
                               "ok enter-on-cmds",  "ok wheel-stays",         "ok jk-caught",
                               "ok caught-rows",    "ok layout-1280",         "ok layout-800",
-                              "ok detail-1440",    "ok detail-2560"})
+                              "ok detail-1440",    "ok detail-2560",         "ok windowed-rows",
+                              "ok jk-scrolls",     "ok filter-and-back"})
         EXPECT_NE(out.find(std::string(check) + "\n"), std::string::npos) << check << "\n" << out;
     if (!HasFailure() && !std::getenv("STENCILREF_KEEP_PAGE_TEST")) fs::remove_all(root);
 }

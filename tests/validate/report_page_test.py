@@ -93,6 +93,30 @@ def image_state(driver, index=0):
                 scale: r.width / img.naturalWidth};""", index)
 
 
+def all_rows(driver, expression):
+    """[data-i, expression(t)] for every row the list shows, in list order: the list draws only
+    the rows near the window, so this scrolls from the top to the bottom, half a window at a time,
+    and also returns the most rows that were in the document at once."""
+    js(driver, "window.scrollTo(0, 0)")
+    seen, order, most = set(), [], 0
+    while True:
+        time.sleep(0.05)
+        drawn = js(driver, "return Array.from(document.querySelectorAll('#rows-body .row'))"
+                           ".map(t => [t.dataset.i, " + expression + "])")
+        most = max(most, len(drawn))
+        for i, value in drawn:
+            if i not in seen:
+                seen.add(i)
+                order.append([i, value])
+        if js(driver, "const d = document.documentElement;"
+                      "return window.scrollY + innerHeight >= d.scrollHeight - 1"):
+            break
+        js(driver, "window.scrollBy(0, innerHeight / 2)")
+    js(driver, "window.scrollTo(0, 0)")
+    time.sleep(0.05)
+    return order, most
+
+
 def hostile_checks(driver, folder):
     driver.set_window_size(1440, 900)
     open_page(driver, folder)
@@ -271,9 +295,16 @@ def caught_checks(driver, folder):
     driver.set_window_size(1440, 900)
     open_page(driver, folder)
     help_ = js(driver, "return document.getElementById('help').textContent")
-    ids = js(driver, "return Array.from(document.querySelectorAll('#rows-body .row'))"
-                     ".map(t => [t.dataset.i, t.textContent.indexOf('caught as expected') >= 0])")
+    ids, most = all_rows(driver, "t.textContent.indexOf('caught as expected') >= 0")
     caught = [int(i) for i, c in ids if c]
+    # 40 rows at 900 px: not all of them are in the document at once, and scrolling reaches each
+    # row once, caught rows first (report order within a kind), at the row count aria-rowcount
+    # gives (the header row and the 40).
+    caught_first = [c for _, c in ids] == sorted((c for _, c in ids), reverse=True)
+    check("windowed-rows", len(ids) == 40 and len({i for i, _ in ids}) == 40 and most < 40
+          and caught_first and caught == sorted(caught)
+          and js(driver, "return document.getElementById('rows').getAttribute('aria-rowcount')")
+          == "41", "%d rows, at most %d drawn, %r" % (len(ids), most, ids))
     check("caught-rows", len(caught) == 30 and "30 caught as expected" in help_,
           "%d caught; %s" % (len(caught), help_))
     # Class chips in the class map's colours (docs/compare.md): mirror_leak is cyan, expected
@@ -292,6 +323,34 @@ def caught_checks(driver, folder):
     keys(driver, "k")
     back = js(driver, "return Number(document.activeElement.dataset.i)")
     check("jk-caught", visited == caught[:3] and back == caught[1], "%r %r" % (visited, back))
+
+    # k from the first caught row wraps to the last, which is out of the window: the list
+    # scrolls to it and draws it; j from there wraps to the first again.
+    keys(driver, "k")
+    keys(driver, "k")
+    last = js(driver, """const a = document.activeElement, r = a.getBoundingClientRect();
+        return [Number(a.dataset.i), r.top >= 0 && r.bottom <= innerHeight + 1]""")
+    keys(driver, "j")
+    first = js(driver, """const a = document.activeElement, r = a.getBoundingClientRect();
+        return [Number(a.dataset.i), r.top >= 0 && r.bottom <= innerHeight + 1]""")
+    check("jk-scrolls", last == [caught[-1], True] and first == [caught[0], True],
+          "%r %r" % (last, first))
+
+    # A filter that narrows the list to one row and back to all: the list is as tall as its rows
+    # again, and the last row is drawn at the bottom of the page.
+    text = driver.find_element(By.ID, "f-text")
+    text.send_keys(js(driver, "return document.querySelector('#rows-body .row .scene b')"
+                              ".textContent"))
+    one = js(driver, "return document.querySelectorAll('#rows-body .row').length")
+    text.send_keys(Keys.ESCAPE)
+    js(driver, "document.getElementById('f-clear').click(); window.scrollTo(0, 1e6)")
+    time.sleep(0.2)
+    bottom = js(driver, """const rows = document.querySelectorAll('#rows-body .row');
+        const last = rows[rows.length - 1], b = last.getBoundingClientRect().bottom;
+        const body = document.getElementById('rows-body').getBoundingClientRect().bottom;
+        return [Number(last.dataset.i), Math.abs(b - body) < 2]""")
+    check("filter-and-back", one == 1 and bottom == [int(ids[-1][0]), True],
+          "%d %r" % (one, bottom))
 
     js(driver, "window.scrollTo(0, 2000)")
     time.sleep(0.1)

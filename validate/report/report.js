@@ -269,13 +269,123 @@ function rowElement(i) {
     tr.appendChild(el('div', {role: 'cell', 'class': 'num mono c-s'}, fixed(row.seconds, 2)));
     return tr;
 }
-function renderList() {
-    const body = $('rows-body'), frag = document.createDocumentFragment();
-    order.forEach((i) => {
-        trs[i] = rowElement(i);
-        frag.appendChild(trs[i]);
+/// Row i's element, made the first time it is drawn.
+function rowNode(i) {
+    if (!trs[i]) trs[i] = rowElement(i);
+    return trs[i];
+}
+
+// ---- the list: only the rows near the window are in the document ---------------------------
+// A report of 1000 rows would otherwise lay out every row on a filter and paint rows as they
+// scroll in. The rows the filter shows are `shownRows` (in list order); those within a window's
+// height of the visible part are in #rows-body, and its top and bottom padding stand for the
+// rest at their measured heights (the mean measured height for rows not yet drawn). A row drawn
+// for the first time at another height than estimated moves the rows below it only: scroll
+// anchoring keeps the rows in view still. Ctrl+F finds only drawn rows; the filter finds all.
+
+const heights = new Float64Array(rows.length);  // border-box heights; 0: not measured yet
+let measured = {count: 0, sum: 0};
+let shownRows = order.slice();
+let tops = new Float64Array(1);  // tops[k]: shownRows[k]'s top in the list body; tops[n]: total
+let drawn = {first: -1, last: -1};
+let drawPending = false;
+
+function heightOf(i) { return heights[i] || (measured.count ? measured.sum / measured.count : 84); }
+function computeTops() {
+    tops = new Float64Array(shownRows.length + 1);
+    for (let k = 0; k < shownRows.length; ++k) tops[k + 1] = tops[k] + heightOf(shownRows[k]);
+}
+function setPadding() {
+    const body = $('rows-body'), n = shownRows.length;
+    body.style.paddingTop = (drawn.last < 0 ? 0 : tops[drawn.first]) + 'px';
+    body.style.paddingBottom = (drawn.last < 0 ? 0 : tops[n] - tops[drawn.last]) + 'px';
+}
+/// Puts the rows within a window's height of the visible part into the list body (one layout
+/// read, then writes only).
+function drawWindow() {
+    drawPending = false;
+    const body = $('rows-body'), n = shownRows.length;
+    const y = -body.getBoundingClientRect().top, h = window.innerHeight;
+    // Nothing changes while the drawn rows reach half a window beyond the visible part (so that
+    // most scrolled frames only scroll); else the rows from 1.5 windows above it to 2.5 below.
+    if (drawn.last >= 0 && (drawn.first === 0 || tops[drawn.first] <= y - h / 2) &&
+        (drawn.last === n || tops[drawn.last] >= y + 1.5 * h))
+        return;
+    let lo = 0, hi = n;  // the first row whose bottom is below y - 1.5 h
+    while (lo < hi) {
+        const mid = (lo + hi) >> 1;
+        if (tops[mid + 1] > y - 1.5 * h)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    let last = lo;
+    while (last < n && tops[last] < y + 2.5 * h) ++last;
+    if (lo === drawn.first && last === drawn.last) return;
+    const want = shownRows.slice(lo, last).map(rowNode);
+    const keep = new Set(want);
+    Array.from(body.children).forEach((c) => {
+        if (keep.has(c)) return;
+        sizes.unobserve(c);
+        body.removeChild(c);
     });
-    body.appendChild(frag);
+    let at = body.firstChild;
+    want.forEach((tr, k) => {
+        tr.setAttribute('aria-rowindex', String(lo + k + 2));
+        if (at === tr) {
+            at = at.nextSibling;
+            return;
+        }
+        body.insertBefore(tr, at);
+        sizes.observe(tr);
+    });
+    drawn = {first: lo, last: last};
+    setPadding();
+}
+function scheduleDraw() {
+    if (drawPending) return;
+    drawPending = true;
+    requestAnimationFrame(drawWindow);
+}
+/// Drawn rows report their heights once laid out; the paddings follow.
+const sizes = new ResizeObserver((entries) => {
+    let changed = false;
+    entries.forEach((e) => {
+        const i = Number(e.target.dataset.i);
+        const box = e.borderBoxSize && e.borderBoxSize[0];
+        const h = box ? box.blockSize : e.target.offsetHeight;
+        if (!h || h === heights[i]) return;
+        if (heights[i]) {
+            measured.sum -= heights[i];
+        } else
+            measured.count += 1;
+        measured.sum += h;
+        heights[i] = h;
+        changed = true;
+    });
+    if (!changed) return;
+    computeTops();
+    setPadding();
+    scheduleDraw();
+});
+/// Draws row i (scrolling the window to it when it is out of view) and focuses it.
+function revealRow(i) {
+    const k = shownRows.indexOf(i);
+    if (k < 0) return;
+    const top = $('rows-body').getBoundingClientRect().top + tops[k];
+    const head = document.querySelector('#rows .rhead').getBoundingClientRect().height;
+    if (top < head)
+        window.scrollBy(0, top - head);
+    else if (top + heightOf(i) > window.innerHeight)
+        window.scrollBy(0, top + heightOf(i) - window.innerHeight);
+    drawWindow();
+    trs[i].focus({preventScroll: true});
+}
+window.addEventListener('scroll', scheduleDraw, {passive: true});
+
+function renderList() {
+    $('rows').setAttribute('aria-rowcount', String(rows.length + 1));
+    computeTops();
     const g = clear($('goldens'));
     if (!report.goldens.length) return;
     g.appendChild(el('h2', {'class': 'section'}, 'goldens'));
@@ -321,25 +431,33 @@ function fillSelect(id, values) {
         .sort()
         .forEach((v) => s.appendChild(el('option', {value: v}, v)));
 }
-function matches(row) {
-    if (filter.status && kind(row) !== filter.status) return false;
-    if (filter.verdict && (row.verdict || 'none') !== filter.verdict) return false;
-    if (filter.variant && row.variant !== filter.variant) return false;
-    if (filter.cls && !row.classes.some((c) => c.name === filter.cls && c.pixels > 0)) return false;
-    if (filter.text) {
-        const t = filter.text.toLowerCase();
-        if (row.scene.toLowerCase().indexOf(t) < 0 && row.sceneFile.toLowerCase().indexOf(t) < 0)
-            return false;
-    }
-    return true;
+/// What the filter compares in a row, worked out once per row.
+function filterKey(row) {
+    return {
+        kind: kind(row),
+        verdict: row.verdict || 'none',
+        variant: row.variant,
+        classes: row.classes.filter((c) => c.pixels > 0).map((c) => c.name),
+        text: row.scene.toLowerCase() + '\n' + row.sceneFile.toLowerCase()
+    };
+}
+const filterKeys = rows.map(filterKey);
+function matches(i, text) {
+    const key = filterKeys[i];
+    if (filter.status && key.kind !== filter.status) return false;
+    if (filter.verdict && key.verdict !== filter.verdict) return false;
+    if (filter.variant && key.variant !== filter.variant) return false;
+    if (filter.cls && key.classes.indexOf(filter.cls) < 0) return false;
+    return !text || key.text.indexOf(text) >= 0;
 }
 function applyFilter() {
-    let shown = 0;
-    order.forEach((i) => {
-        const on = matches(rows[i]);
-        if (trs[i].hidden === on) trs[i].hidden = !on;
-        if (on) shown += 1;
-    });
+    const text = filter.text.toLowerCase().replace(/\n/g, ' ');
+    shownRows = order.filter((i) => matches(i, text));
+    const shown = shownRows.length;
+    $('rows').setAttribute('aria-rowcount', String(shown + 1));
+    computeTops();
+    drawn = {first: -1, last: -1};
+    drawWindow();
     $('f-shown').textContent = shown === rows.length ?
         plural(rows.length, 'row') :
         shown + ' of ' + plural(rows.length, 'row') + ' shown';
@@ -929,11 +1047,7 @@ function hideDetail() {
     releaseImages();
     clear($('d-stage'));
     view.panes = [];
-    const tr = trs[view.i];
-    if (tr) {
-        tr.focus({preventScroll: true});
-        tr.scrollIntoView({block: 'nearest'});
-    }
+    revealRow(view.i);
 }
 function rowFromHash() {
     const m = /^#row=(\d+)$/.exec(location.hash);
@@ -996,8 +1110,8 @@ function setGain(g) {
 
 /// The rows j/k go through: failed, errored, then caught as expected, among those the filter
 /// shows.
-function worthSequence() { return order.filter((i) => worth(i) && !trs[i].hidden); }
-function visibleRows() { return order.filter((i) => !trs[i].hidden); }
+function worthSequence() { return shownRows.filter(worth); }
+function visibleRows() { return shownRows; }
 function focusedRow() {
     const a = document.activeElement;
     return a && a.classList && a.classList.contains('row') ? Number(a.dataset.i) : -1;
@@ -1023,8 +1137,7 @@ function step(d, seq) {
         openDetail(j);
     else {
         view.i = j;
-        trs[j].focus({preventScroll: true});
-        trs[j].scrollIntoView({block: 'nearest'});
+        revealRow(j);
     }
 }
 function flash() {
@@ -1270,7 +1383,20 @@ Array.prototype.forEach.call(document.querySelectorAll('#d-modes button'), (b) =
     b.addEventListener('click', () => setMode(b.dataset.mode));
 });
 window.addEventListener('hashchange', onHash);
+let listWidth = window.innerWidth;
 window.addEventListener('resize', () => {
+    if (window.innerWidth !== listWidth) {
+        // Rows wrap differently at another width: measure them again.
+        listWidth = window.innerWidth;
+        heights.fill(0);
+        measured = {count: 0, sum: 0};
+        Array.from($('rows-body').children).forEach((c) => {
+            sizes.unobserve(c);
+            sizes.observe(c);
+        });
+        computeTops();
+    }
+    scheduleDraw();
     if (isOpen()) layout();
 });
 
