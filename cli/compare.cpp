@@ -226,18 +226,18 @@ std::vector<std::string> reportLines(const CompareOptions& o, const compare::Com
                     m.rmse, m.psnr ? fmt::format("{:.2f} dB", *m.psnr) : "inf", m.psnrPeak,
                     255.0 * m.p50, 255.0 * m.p95, 255.0 * m.p99));
     lines.push_back(fmt::format(
-        "  {} pixels over warn {}/255 ({}), {} over fail {}/255 ({})", m.pixelsOverWarn,
+        "  {} over warn {}/255 ({}), {} over fail {}/255 ({})", pixelCount(m.pixelsOverWarn),
         formatNumber(config.warnThreshold), percent(m.pixelsOverWarn, m.pixels), m.pixelsOverFail,
         formatNumber(config.failThreshold), percent(m.pixelsOverFail, m.pixels)));
     for (const NonfiniteCount& n : m.nonfinite)
         lines.push_back(fmt::format("  NaN/Inf in {}: {} in the reference, {} in the test",
                                     n.channel, n.reference, n.test));
     for (const ChannelResult& c : r.channels)
-        lines.push_back(
-            fmt::format("  channel {} (tolerance {}): {} pixels over, max {:g} at "
-                        "({}, {}): reference {:g}, test {:g}",
-                        c.name, formatNumber(c.tolerance), c.pixelsOverTolerance, c.maxError.value,
-                        c.maxError.x, c.maxError.y, c.maxError.reference, c.maxError.test));
+        lines.push_back(fmt::format(
+            "  channel {} (tolerance {}): {} over, max {:g} at "
+            "({}, {}): reference {:g}, test {:g}",
+            c.name, formatNumber(c.tolerance), pixelCount(c.pixelsOverTolerance), c.maxError.value,
+            c.maxError.x, c.maxError.y, c.maxError.reference, c.maxError.test));
     const Diagnosis& d = r.diagnosis;
     if (d.ran) {
         std::vector<std::string> classes;
@@ -278,9 +278,11 @@ std::vector<std::string> reportLines(const CompareOptions& o, const compare::Com
     }
     if (r.perceptual)
         lines.push_back(
-            fmt::format("  perceptual (Yee, advisory): {} pixels differ, worst at "
+            fmt::format("  perceptual (Yee, advisory): {} {}, worst at "
                         "({}, {})",
-                        r.perceptual->pixelsFailed, r.perceptual->x, r.perceptual->y));
+                        pixelCount(r.perceptual->pixelsFailed),
+                        r.perceptual->pixelsFailed == 1 ? "differs" : "differ", r.perceptual->x,
+                        r.perceptual->y));
     for (const std::string& note : r.notes) lines.push_back("  note: " + note);
     for (const std::string& hint : r.hints) lines.push_back("  hint: " + hint);
     return lines;

@@ -55,10 +55,11 @@ void printSummary(const validate::Report& report, const fs::path& out) {
             fmt::print("{:5} golden {} [{}]: {}\n", validate::rowStatusName(g.status),
                        escapeControlCharacters(g.scene), g.set, escapeControlCharacters(g.message));
     fmt::print(
-        "validate: {} rows: {} pass, {} fail, {} error{}; {:.1f} s (CPU {:.1f} s), slowest "
+        "validate: {} {}: {} pass, {} fail, {} error{}; {:.1f} s (CPU {:.1f} s), slowest "
         "scene {} ({:.1f} s)\n",
-        report.rows.size(), counts[int(validate::RowStatus::Pass)],
-        counts[int(validate::RowStatus::Fail)], counts[int(validate::RowStatus::Error)],
+        report.rows.size(), report.rows.size() == 1 ? "row" : "rows",
+        counts[int(validate::RowStatus::Pass)], counts[int(validate::RowStatus::Fail)],
+        counts[int(validate::RowStatus::Error)],
         counts[int(validate::RowStatus::Skip)] == 0
             ? std::string()
             : fmt::format(", {} skipped", counts[int(validate::RowStatus::Skip)]),

@@ -111,10 +111,10 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
         const std::size_t rest = sharedBudgetPixels(r);
         const std::size_t budget = budgetPixels(percent, m.pixels);
         if (sharedBudgetFails(r, c))
-            failures.push_back(
-                fmt::format("{} reflection_mismatch, missing_shadow and other, "
-                            "over the budget of {} ({})",
-                            rest, budget, percentText(percent)));
+            failures.push_back(fmt::format("{} {}, over {} shared budget of {} ({})", rest,
+                                           sharedBudgetWords(r),
+                                           sharedBudgetClasses(r).size() == 1 ? "the" : "their",
+                                           budget, percentText(percent)));
     } else {
         if (m.nonfinitePixels > 0)
             failures.push_back(fmt::format("{} with NaN or Inf", m.nonfinitePixels));
@@ -134,10 +134,12 @@ void decideVerdict(CompareResult& r, const CompareConfig& c) {
     }
     if (m.pixelsOverWarn > 0) {
         r.status = c.warnAsError ? Status::Fail : Status::Warn;
-        r.reason = fmt::format("{} pixels over the warn threshold {}/255", m.pixelsOverWarn,
+        r.reason = fmt::format("{} over the warn threshold {}/255", pixelCount(m.pixelsOverWarn),
                                formatNumber(c.warnThreshold));
         if (m.pixelsOverFail > 0)
-            r.reason += fmt::format(", of which {} fail within their budgets", m.pixelsOverFail);
+            r.reason += fmt::format(", of which {} {} within {} budget", m.pixelsOverFail,
+                                    m.pixelsOverFail == 1 ? "fails" : "fail",
+                                    m.pixelsOverFail == 1 ? "its" : "their");
         if (c.warnAsError) r.reason += " (warnings fail)";
         return;
     }
@@ -233,6 +235,33 @@ std::size_t sharedBudgetPixels(const CompareResult& result) {
            d.of(ArtifactClass::MissingShadow).pixels + d.of(ArtifactClass::Other).pixels -
            d.undiagnosedPixels;
 }
+
+std::vector<std::pair<ArtifactClass, std::size_t>> sharedBudgetClasses(
+    const CompareResult& result) {
+    std::vector<std::pair<ArtifactClass, std::size_t>> out;
+    const Diagnosis& d = result.diagnosis;
+    if (!d.ran) return out;
+    for (const ArtifactClass cls :
+         {ArtifactClass::ReflectionMismatch, ArtifactClass::MissingShadow, ArtifactClass::Other}) {
+        // The undiagnosed pixels are counted as other, and have no budget of their own.
+        const std::size_t less = cls == ArtifactClass::Other ? d.undiagnosedPixels : 0;
+        if (d.of(cls).pixels > less) out.emplace_back(cls, d.of(cls).pixels - less);
+    }
+    return out;
+}
+
+std::string sharedBudgetWords(const CompareResult& result) {
+    const auto classes = sharedBudgetClasses(result);
+    if (classes.size() == 1) return std::string(className(classes[0].first));
+    std::string out;
+    for (std::size_t k = 0; k < classes.size(); ++k) {
+        if (k > 0) out += k + 1 == classes.size() ? " and " : ", ";
+        out += fmt::format("{} ({})", className(classes[k].first), classes[k].second);
+    }
+    return out;
+}
+
+std::string pixelCount(std::size_t n) { return fmt::format("{} pixel{}", n, n == 1 ? "" : "s"); }
 
 bool sharedBudgetFails(const CompareResult& result, const CompareConfig& config) {
     return sharedBudgetPixels(result) >

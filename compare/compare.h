@@ -19,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -320,6 +321,14 @@ std::vector<ArtifactClass> failingClasses(const CompareResult& result, const Com
 std::size_t sharedBudgetPixels(const CompareResult& result);
 /// Whether sharedBudgetPixels exceeds the fail percentage of `config`: the verdict fails then.
 bool sharedBudgetFails(const CompareResult& result, const CompareConfig& config);
+/// The classes of the shared budget that have pixels, each with its part of sharedBudgetPixels
+/// (`other` less the undiagnosed pixels), in class order; empty without a diagnosis.
+std::vector<std::pair<ArtifactClass, std::size_t>> sharedBudgetClasses(const CompareResult& result);
+/// Those classes in words, as the reasons name them: "reflection_mismatch" for one,
+/// "reflection_mismatch (40) and other (8)" for more (never a class without pixels).
+std::string sharedBudgetWords(const CompareResult& result);
+/// A count of pixels in words: "1 pixel", "2 pixels".
+std::string pixelCount(std::size_t n);
 
 /// The generic comparison of a pair fed in bands of rows, top to bottom, so that neither image is
 /// held whole: what compare() gives for a reference without the AOVs, less the hints and the

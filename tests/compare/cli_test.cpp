@@ -64,7 +64,7 @@ TEST(CompareCli, AWarningExitsZeroUnlessWarningsFail) {
     const std::string a = save(ref, "warn_ref.exr"), b = save(test, "warn_test.exr");
     const CliRun warn = compareCli(a, b, "--quiet");
     EXPECT_EQ(warn.status, 0) << warn.out;
-    EXPECT_EQ(warn.out, "WARN: 1 pixels over the warn threshold 1/255\n");
+    EXPECT_EQ(warn.out, "WARN: 1 pixel over the warn threshold 1/255\n");
     const CliRun strict = compareCli(a, b, "--quiet --warn-as-error");
     EXPECT_EQ(strict.status, 1) << strict.out;
     EXPECT_EQ(strict.out.rfind("FAIL: ", 0), 0u) << strict.out;

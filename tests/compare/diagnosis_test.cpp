@@ -599,10 +599,11 @@ TEST(Diagnosis, OtherDifferencesWithinTheBudgetWarnAndBeyondItFail) {
     fillColour(test, {44, 34, 51, 39}, {0.3f, 0.5f, 0.6f});  // 48 pixels: 0.78 %
     const CompareResult r = compare(f.ref, test, {});
     EXPECT_EQ(r.status, Status::Fail);
-    EXPECT_NE(r.reason.find("48 reflection_mismatch, missing_shadow and other, over the budget "
-                            "of 6 (0.1 %)"),
-              std::string::npos)
+    // Only other has pixels, so the reason names only other.
+    EXPECT_NE(r.reason.find("48 other, over the shared budget of 6 (0.1 %)"), std::string::npos)
         << r.reason;
+    EXPECT_EQ(r.reason.find("reflection_mismatch"), std::string::npos) << r.reason;
+    EXPECT_EQ(r.reason.find("missing_shadow"), std::string::npos) << r.reason;
     CompareConfig generous;
     generous.failPercent = 1.0;
     EXPECT_EQ(compare(f.ref, test, generous).status, Status::Warn);
@@ -796,4 +797,36 @@ TEST(Diagnosis, UndiagnosedOtherPixelsFailWithoutABudget) {
 }
 
 }  // namespace
+/// A result whose diagnosis found `rm` reflection_mismatch, `ms` missing_shadow and `other`
+/// other pixels, `undiagnosed` of them undiagnosed (counted as other).
+CompareResult sharedResult(std::size_t rm, std::size_t ms, std::size_t other,
+                           std::size_t undiagnosed) {
+    CompareResult r;
+    r.diagnosis.ran = true;
+    for (int k = 1; k <= kClassCount; ++k) r.diagnosis.classes[k - 1].cls = ArtifactClass(k);
+    r.diagnosis.classes[int(ArtifactClass::ReflectionMismatch) - 1].pixels = rm;
+    r.diagnosis.classes[int(ArtifactClass::MissingShadow) - 1].pixels = ms;
+    r.diagnosis.classes[int(ArtifactClass::Other) - 1].pixels = other;
+    r.diagnosis.undiagnosedPixels = undiagnosed;
+    return r;
+}
+
+TEST(Verdict, TheSharedBudgetNamesOnlyItsClassesWithPixels) {
+    EXPECT_EQ(sharedBudgetWords(sharedResult(40, 0, 0, 0)), "reflection_mismatch");
+    EXPECT_EQ(sharedBudgetWords(sharedResult(40, 0, 10, 2)),
+              "reflection_mismatch (40) and other (8)");
+    EXPECT_EQ(sharedBudgetWords(sharedResult(3, 2, 1, 0)),
+              "reflection_mismatch (3), missing_shadow (2) and other (1)");
+    // Other's pixels all undiagnosed: they have no part in the shared budget.
+    EXPECT_EQ(sharedBudgetWords(sharedResult(0, 7, 5, 5)), "missing_shadow");
+    EXPECT_EQ(sharedBudgetClasses(sharedResult(0, 7, 5, 5)).size(), 1u);
+    EXPECT_TRUE(sharedBudgetClasses(CompareResult{}).empty());
+}
+
+TEST(Verdict, PixelCountsAreSingularForOne) {
+    EXPECT_EQ(pixelCount(0), "0 pixels");
+    EXPECT_EQ(pixelCount(1), "1 pixel");
+    EXPECT_EQ(pixelCount(2), "2 pixels");
+}
+
 }  // namespace stencilref::compare

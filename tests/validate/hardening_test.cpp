@@ -525,6 +525,12 @@ TEST(Judge, ARowCompareFailsOnTheSharedBudgetCannotPass) {
     detail::judge(row, leak, result, config);
     EXPECT_EQ(row.status, RowStatus::Fail);
     EXPECT_NE(row.message.find("together"), std::string::npos) << row.message;
+    // It names the two classes that have pixels, not missing_shadow, which has none.
+    EXPECT_NE(row.message.find("reflection_mismatch (60) and other (60) together (120 px, over "
+                               "their shared budget)"),
+              std::string::npos)
+        << row.message;
+    EXPECT_EQ(row.message.find("missing_shadow"), std::string::npos) << row.message;
 
     // Listing one of the three accounts for the shared budget.
     scenes::VariantExpectation both = leak;

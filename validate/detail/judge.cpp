@@ -61,11 +61,13 @@ void judge(Row& row, const scenes::VariantExpectation& expectation,
     };
     if (compare::sharedBudgetFails(result, config) &&
         !listed(compare::ArtifactClass::ReflectionMismatch) &&
-        !listed(compare::ArtifactClass::MissingShadow) && !listed(compare::ArtifactClass::Other))
+        !listed(compare::ArtifactClass::MissingShadow) && !listed(compare::ArtifactClass::Other)) {
+        // Only the classes with pixels are named (compare's reason words them the same way).
+        const bool one = compare::sharedBudgetClasses(result).size() == 1;
         unexpected.push_back(fmt::format(
-            "reflection_mismatch, missing_shadow and other together ({} px, over their shared "
-            "budget)",
-            compare::sharedBudgetPixels(result)));
+            "{}{} ({} px, over {} shared budget)", compare::sharedBudgetWords(result),
+            one ? "" : " together", compare::sharedBudgetPixels(result), one ? "the" : "their"));
+    }
     std::vector<std::string> parts;
     if (!missing.empty()) parts.push_back(fmt::format("not caught: {}", fmt::join(missing, ", ")));
     if (!unexpected.empty())
