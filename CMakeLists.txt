@@ -75,6 +75,8 @@ endif()
 if(STENCILREF_BUILD_TESTS)
     enable_testing()
     find_package(GTest CONFIG REQUIRED)
+    # junit.xml's schema test parses the file (tests only: the writer needs no XML library).
+    find_package(pugixml CONFIG REQUIRED)
     add_subdirectory(testing)
     add_subdirectory(tests)
 endif()

@@ -8,6 +8,8 @@ packages=(
     libembree-dev libglm-dev libopenimageio-dev libopenexr-dev libpng-dev zlib1g-dev
     libosmesa6-dev libtbb-dev
     nlohmann-json3-dev libcli11-dev libfmt-dev libtinyobjloader-dev libtinygltf-dev libgtest-dev
+    # junit.xml's schema test (tests/validate/junit_schema_test.cpp) parses it with pugixml.
+    libpugixml-dev
     openimageio-tools chromium
     # The report page's lint (node --check); its browser test and the example WebGL engine
     # (scripts/engine-example.sh): Selenium driving headless Chromium through chromedriver.

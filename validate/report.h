@@ -118,7 +118,8 @@ struct GoldenCheck {
     bool exact = false;  ///< every channel compared exactly (same CPU ISA and Embree version)
     std::string why;     ///< why the check was tolerant, when it was
     RowStatus status = RowStatus::Pass;
-    std::string message;  ///< what differed, or the error
+    std::string message;   ///< what differed, or the error
+    double seconds = 0.0;  ///< wall time of the check (reading the golden and comparing)
 
     bool operator==(const GoldenCheck&) const = default;
 };
@@ -143,6 +144,7 @@ struct Environment {
     std::string llvmVersion;
     std::string glRenderer;
     std::string openImageIOVersion;
+    std::string hostname;  ///< the machine's host name (empty: unknown)
 
     bool operator==(const Environment&) const = default;
 };
@@ -155,6 +157,9 @@ struct Report {
     std::vector<Row> rows;  ///< sorted by scene file, set, then variant
     std::vector<GoldenCheck> goldens;
     bool goldensUpdated = false;  ///< --update-goldens rewrote them
+    /// When the run started, UTC, as "YYYY-MM-DDTHH:MM:SS" (empty: unknown). Taken once, by
+    /// validate; the writers only copy it, so the same report gives the same bytes.
+    std::string startedAt;
     double totalSeconds = 0.0;
     double cpuSeconds = 0.0;  ///< user + system time of the process
     std::string slowestScene;

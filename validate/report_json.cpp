@@ -49,6 +49,10 @@ template <class S, class T>
 constexpr Field<S, T> later(const char* key, T S::*member) {
     return {key, member, false, true};
 }
+template <class S>
+constexpr Field<S, std::string> laterNullable(const char* key, std::string S::*member) {
+    return {key, member, true, true};
+}
 
 constexpr auto fieldsOf(const PixelBox*) {
     return std::tuple{field("x0", &PixelBox::x0), field("y0", &PixelBox::y0),
@@ -109,7 +113,8 @@ constexpr auto fieldsOf(const GoldenCheck*) {
     return std::tuple{
         field("scene", &GoldenCheck::scene),   field("set", &GoldenCheck::set),
         field("exact", &GoldenCheck::exact),   nullable("why", &GoldenCheck::why),
-        field("status", &GoldenCheck::status), nullable("message", &GoldenCheck::message)};
+        field("status", &GoldenCheck::status), nullable("message", &GoldenCheck::message),
+        later("seconds", &GoldenCheck::seconds)};
 }
 
 constexpr auto fieldsOf(const ReportSettings*) {
@@ -126,7 +131,8 @@ constexpr auto fieldsOf(const Environment*) {
                       field("mesaVersion", &Environment::mesaVersion),
                       field("llvmVersion", &Environment::llvmVersion),
                       field("glRenderer", &Environment::glRenderer),
-                      field("openImageIOVersion", &Environment::openImageIOVersion)};
+                      field("openImageIOVersion", &Environment::openImageIOVersion),
+                      laterNullable("hostname", &Environment::hostname)};
 }
 
 /// Report's stored fields; "status" and "exitCode" are written from them and never read.
@@ -137,6 +143,7 @@ constexpr auto fieldsOf(const Report*) {
                       field("rows", &Report::rows),
                       field("goldens", &Report::goldens),
                       field("goldensUpdated", &Report::goldensUpdated),
+                      laterNullable("startedAt", &Report::startedAt),
                       field("totalSeconds", &Report::totalSeconds),
                       field("cpuSeconds", &Report::cpuSeconds),
                       nullable("slowestScene", &Report::slowestScene),
@@ -396,6 +403,10 @@ Report mergeReports(const std::vector<Report>& shards) {
         merged.goldensUpdated = merged.goldensUpdated || shard.goldensUpdated;
         // The shards ran side by side: the wall time is the longest shard's, the CPU time adds.
         merged.totalSeconds = std::max(merged.totalSeconds, shard.totalSeconds);
+        // The earliest start (the fixed-width UTC form sorts as text); unknown ones aside.
+        if (!shard.startedAt.empty() &&
+            (merged.startedAt.empty() || shard.startedAt < merged.startedAt))
+            merged.startedAt = shard.startedAt;
         merged.cpuSeconds += shard.cpuSeconds;
         const bool slower =
             merged.slowestScene.empty() || shard.slowestSeconds > merged.slowestSeconds;

@@ -35,8 +35,8 @@ std::string totalsLine(const Report& r) {
          : row.status == RowStatus::Skip ? skip
          : row.status == RowStatus::Fail ? fail
                                          : error) += 1;
-    std::string out =
-        fmt::format("{} rows: {} error, {} fail, {} pass", r.rows.size(), error, fail, pass);
+    std::string out = fmt::format("{} {}: {} error, {} fail, {} pass", r.rows.size(),
+                                  r.rows.size() == 1 ? "row" : "rows", error, fail, pass);
     if (skip > 0) out += fmt::format(", {} skipped", skip);
     out += fmt::format(" · {} wall, {} CPU", detail::formatSeconds(r.totalSeconds),
                        detail::formatSeconds(r.cpuSeconds));
@@ -60,10 +60,14 @@ std::string goldensLine(const Report& r) {
         r.goldensUpdated ? ", updated" : "");
 }
 
+/// A row of the table: the set tells apart a scene's rows of one variant (facing-mirrors has two
+/// "stencil" rows); *why* is the message of a row that did not pass (what was not caught, the
+/// error, the missing image), empty for a pass.
 std::string tableRow(const Row& row) {
-    return fmt::format("| {} | {} | {} | {} | {} |\n", statusCell(row.status),
-                       markdownCell(row.scene), markdownCell(row.variant),
-                       markdownCell(row.expected), markdownCell(detail::foundClasses(row)));
+    return fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", statusCell(row.status),
+                       markdownCell(row.scene), row.set, markdownCell(row.variant),
+                       markdownCell(row.expected), markdownCell(detail::foundClasses(row)),
+                       row.status == RowStatus::Pass ? std::string() : markdownCell(row.message));
 }
 
 }  // namespace
@@ -74,7 +78,9 @@ std::string reportSummary(const Report& report) {
     const std::string goldens = goldensLine(report);
     if (!goldens.empty()) out += "\n" + goldens + "\n";
     if (report.rows.empty()) return out;
-    out += "\n| status | scene | variant | expected | found |\n|---|---|---|---|---|\n";
+    out +=
+        "\n| status | scene | set | variant | expected | found | why |\n"
+        "|---|---|---|---|---|---|---|\n";
     std::size_t passes = 0, hidden = 0;
     for (const std::size_t i : detail::displayOrder(report.rows)) {
         const Row& row = report.rows[i];
@@ -84,7 +90,9 @@ std::string reportSummary(const Report& report) {
         }
         out += tableRow(row);
     }
-    if (hidden > 0) out += fmt::format("\n{} more passing rows in index.html.\n", hidden);
+    if (hidden > 0)
+        out += fmt::format("\n{} more passing {} in index.html.\n", hidden,
+                           hidden == 1 ? "row" : "rows");
     return out;
 }
 

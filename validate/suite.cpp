@@ -323,7 +323,9 @@ private:
         if (!m_ctx.options.checkGoldens) return;
         m_inputs.push_back(path);
         compare::CompareConfig config = compareConfig(m_ctx, {});
+        const auto checkStart = Clock::now();
         GoldenCheck check = detail::checkGolden(path, reference, refName(s), config);
+        check.seconds = std::chrono::duration<double>(Clock::now() - checkStart).count();
         check.scene = m_name;
         check.set = s;
         m_goldens.push_back(std::move(check));
@@ -384,6 +386,7 @@ std::vector<std::string> unusedTestFiles(const fs::path& testDir, const std::set
 
 SuiteResult runSuite(const SuiteOptions& options) {
     const auto start = Clock::now();
+    const auto startedAt = std::chrono::system_clock::now();
     const double cpuStart = detail::processCpuSeconds();
     const std::vector<fs::path> all = listScenes(options.inputs, options.recursive);
     const std::map<fs::path, std::string> folders = rowFolders(all);
@@ -458,6 +461,8 @@ SuiteResult runSuite(const SuiteOptions& options) {
     if (!options.testDir.empty())
         result.unusedTestFiles = unusedTestFiles(options.testDir, testNames, leftOut);
     report.environment.cpu = detail::cpuModel();
+    report.environment.hostname = detail::hostName();
+    report.startedAt = detail::utcTimestamp(startedAt);
     report.environment.openImageIOVersion = OIIO_VERSION_STRING;
     report.totalSeconds = std::chrono::duration<double>(Clock::now() - start).count();
     report.cpuSeconds = detail::processCpuSeconds() - cpuStart;

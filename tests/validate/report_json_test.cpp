@@ -149,6 +149,7 @@ Report shard(int i) {
         report.rows.pop_back();
         report.goldens.pop_back();
         report.totalSeconds = 1.2, report.cpuSeconds = 2.0;
+        report.startedAt = "2026-12-18T09:30:07";
         report.slowestScene = "demo", report.slowestSeconds = 1.05;
     } else {
         report.rows.erase(report.rows.begin(), report.rows.begin() + 2);
@@ -173,6 +174,7 @@ TEST(MergeReports, JoinsShardsInOrder) {
     Report expected = sampleReport();
     expected.totalSeconds = 2.5;  // the longest shard: they ran side by side
     expected.cpuSeconds = 6.2;    // summed
+    // startedAt: the earlier shard's, shard(1)'s 09:30:05 (sampleReport's), not 09:30:07.
     EXPECT_EQ(merged, expected);
     EXPECT_TRUE(merged.settings.shard.empty());
 }

@@ -125,13 +125,30 @@ TEST(ReportSummary, TableFailuresFirstWithTotals) {
     const std::string md = reportSummary(sampleReport());
     EXPECT_NE(md.find("## stencilref validate: error"), std::string::npos);
     EXPECT_NE(md.find("3 rows: 1 error, 1 fail, 1 pass"), std::string::npos);
-    EXPECT_NE(md.find("| status | scene | variant | expected | found |"), std::string::npos);
+    EXPECT_NE(md.find("| status | scene | set | variant | expected | found | why |"),
+              std::string::npos);
+    // A failing row says why: its message.
     const std::size_t fail = md.find(
-        "| ❌ fail | teapot | naive | pass | edge 212, mirror_leak 9120, "
-        "double_blend 3814 |");
+        "| ❌ fail | teapot | 0 | naive | pass | edge 212, mirror_leak 9120, "
+        "double_blend 3814 | unexpected classes: mirror_leak, double_blend |");
     ASSERT_NE(fail, std::string::npos) << md;
-    EXPECT_LT(md.find("| ⚠️ error | broken |"), fail);
-    EXPECT_LT(fail, md.find("| ✅ pass | demo | stencil | edge | edge 61 |"));
+    EXPECT_LT(md.find("| ⚠️ error | broken | 0 |"), fail);
+    EXPECT_NE(md.find("expected 3 positive numbers |"), std::string::npos) << md;
+    EXPECT_LT(fail, md.find("| ✅ pass | demo | 0 | stencil | edge | edge 61 |  |"));
+}
+
+TEST(ReportSummary, TheSetTellsApartRowsOfOneSceneAndVariant) {
+    // facing-mirrors has two expectation sets, each with a "stencil" row.
+    Report report = sampleReport();
+    Row second = report.rows[1];
+    second.set = 1;
+    report.rows.insert(report.rows.begin() + 2, second);
+    const std::string md = reportSummary(report);
+    EXPECT_NE(md.find("| ✅ pass | demo | 0 | stencil |"), std::string::npos) << md;
+    EXPECT_NE(md.find("| ✅ pass | demo | 1 | stencil |"), std::string::npos) << md;
+    EXPECT_NE(md.find("4 rows:"), std::string::npos) << md;
+    report.rows = {report.rows[1]};
+    EXPECT_NE(reportSummary(report).find("1 row: 0 error, 0 fail, 1 pass"), std::string::npos);
 }
 
 TEST(ReportSummary, EscapesCells) {
@@ -143,7 +160,7 @@ TEST(ReportSummary, EscapesCells) {
     std::istringstream lines(md);
     for (std::string line; std::getline(lines, line);) {
         if (line.rfind("| ", 0) == 0) {
-            EXPECT_EQ(occurrences(line, " | ") + 2, 6u) << line;
+            EXPECT_EQ(occurrences(line, " | ") + 2, 8u) << line;
         }
     }
 }

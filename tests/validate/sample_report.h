@@ -90,12 +90,14 @@ inline Report sampleReport() {
     Report report;
     report.settings = {
         "0.1.0", 1, false, "", {"scenes/broken.json", "scenes/demo.json", "scenes/teapot.json"}};
-    report.environment = {"AMD EPYC 7B13 64-Core Processor",  "AVX2", "3.13.5", "22.3.6", "15.0.6",
-                          "llvmpipe (LLVM 15.0.6, 256 bits)", "2.4.7"};
+    report.environment = {
+        "AMD EPYC 7B13 64-Core Processor",  "AVX2",  "3.13.5",     "22.3.6", "15.0.6",
+        "llvmpipe (LLVM 15.0.6, 256 bits)", "2.4.7", "ci-runner-7"};
     report.rows = {errorRow(), passingRow(), failingRow()};
-    report.goldens = {
-        {"demo", 0, true, "", RowStatus::Pass, ""},
-        {"teapot", 0, false, "golden made on AVX512, this CPU runs AVX2", RowStatus::Pass, ""}};
+    report.goldens = {{"demo", 0, true, "", RowStatus::Pass, "", 0.42},
+                      {"teapot", 0, false, "golden made on AVX512, this CPU runs AVX2",
+                       RowStatus::Pass, "", 0.38}};
+    report.startedAt = "2026-12-18T09:30:05";
     report.totalSeconds = 3.5;
     report.cpuSeconds = 6.2;
     report.slowestScene = "teapot";
@@ -125,6 +127,7 @@ inline Report hostileReport() {
     }
     report.settings.toolVersion += kHostile;
     report.environment.cpu += kHostile;
+    report.environment.hostname += kHostile;
     report.slowestScene += kHostile;
     return report;
 }

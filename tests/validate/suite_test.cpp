@@ -221,7 +221,8 @@ TEST(Validate, SameScenesSameReportWhateverTheProcessAndThreads) {
     const auto withoutClock = [](const fs::path& p) {
         nlohmann::json report = readJson(p / "report.json");
         for (auto& row : report["rows"]) row.erase("seconds");
-        for (const char* key : {"totalSeconds", "cpuSeconds", "slowestScene", "slowestSeconds"})
+        for (const char* key :
+             {"totalSeconds", "cpuSeconds", "slowestScene", "slowestSeconds", "startedAt"})
             report.erase(key);
         return report;
     };

@@ -1,10 +1,15 @@
-// The CPU probe: /proc/cpuinfo and getrusage(2).
+// The machine probes: /proc/cpuinfo, getrusage(2), gethostname(2) and the UTC time.
 
 #include "validate/detail/machine.h"
 
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <climits>
+#include <ctime>
 #include <fstream>
+
+#include <fmt/format.h>
 
 namespace stencilref::validate::detail {
 
@@ -26,6 +31,20 @@ double processCpuSeconds() {
         return double(t.tv_sec) + double(t.tv_usec) * 1e-6;
     };
     return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+std::string hostName() {
+    char name[HOST_NAME_MAX + 1] = {};
+    if (gethostname(name, sizeof name - 1) != 0) return {};
+    return name;
+}
+
+std::string utcTimestamp(std::chrono::system_clock::time_point time) {
+    const std::time_t t = std::chrono::system_clock::to_time_t(time);
+    std::tm utc{};
+    if (!gmtime_r(&t, &utc)) return {};
+    return fmt::format("{:04}-{:02}-{:02}T{:02}:{:02}:{:02}", utc.tm_year + 1900, utc.tm_mon + 1,
+                       utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec);
 }
 
 }  // namespace stencilref::validate::detail
