@@ -111,9 +111,9 @@ constexpr auto fieldsOf(const Row*) {
 
 constexpr auto fieldsOf(const GoldenCheck*) {
     return std::tuple{
-        field("scene", &GoldenCheck::scene),   field("set", &GoldenCheck::set),
-        field("exact", &GoldenCheck::exact),   nullable("why", &GoldenCheck::why),
-        field("status", &GoldenCheck::status), nullable("message", &GoldenCheck::message),
+        field("scene", &GoldenCheck::scene),    field("set", &GoldenCheck::set),
+        field("exact", &GoldenCheck::exact),    nullable("why", &GoldenCheck::why),
+        field("status", &GoldenCheck::status),  nullable("message", &GoldenCheck::message),
         later("seconds", &GoldenCheck::seconds)};
 }
 
