@@ -226,18 +226,18 @@ std::vector<std::string> reportLines(const CompareOptions& o, const compare::Com
                     m.rmse, m.psnr ? fmt::format("{:.2f} dB", *m.psnr) : "inf", m.psnrPeak,
                     255.0 * m.p50, 255.0 * m.p95, 255.0 * m.p99));
     lines.push_back(fmt::format(
-        "  {} pixels over warn {}/255 ({}), {} over fail {}/255 ({})", m.pixelsOverWarn,
+        "  {} over warn {}/255 ({}), {} over fail {}/255 ({})", pixelCount(m.pixelsOverWarn),
         formatNumber(config.warnThreshold), percent(m.pixelsOverWarn, m.pixels), m.pixelsOverFail,
         formatNumber(config.failThreshold), percent(m.pixelsOverFail, m.pixels)));
     for (const NonfiniteCount& n : m.nonfinite)
         lines.push_back(fmt::format("  NaN/Inf in {}: {} in the reference, {} in the test",
                                     n.channel, n.reference, n.test));
     for (const ChannelResult& c : r.channels)
-        lines.push_back(
-            fmt::format("  channel {} (tolerance {}): {} pixels over, max {:g} at "
-                        "({}, {}): reference {:g}, test {:g}",
-                        c.name, formatNumber(c.tolerance), c.pixelsOverTolerance, c.maxError.value,
-                        c.maxError.x, c.maxError.y, c.maxError.reference, c.maxError.test));
+        lines.push_back(fmt::format(
+            "  channel {} (tolerance {}): {} over, max {:g} at "
+            "({}, {}): reference {:g}, test {:g}",
+            c.name, formatNumber(c.tolerance), pixelCount(c.pixelsOverTolerance), c.maxError.value,
+            c.maxError.x, c.maxError.y, c.maxError.reference, c.maxError.test));
     const Diagnosis& d = r.diagnosis;
     if (d.ran) {
         std::vector<std::string> classes;
@@ -280,12 +280,12 @@ std::vector<std::string> reportLines(const CompareOptions& o, const compare::Com
         const compare::PerceptualResult& p = *r.perceptual;
         if (p.nonfinitePixels == r.metrics.pixels)
             lines.push_back(fmt::format(
-                "  perceptual (Yee, advisory): not comparable, all {} pixels are NaN or Inf",
-                p.nonfinitePixels));
+                "  perceptual (Yee, advisory): not comparable, all {} are NaN or Inf",
+                pixelCount(p.nonfinitePixels)));
         else
             lines.push_back(fmt::format(
-                "  perceptual (Yee, advisory): {} pixels differ{}, worst at ({}, {})",
-                p.pixelsFailed,
+                "  perceptual (Yee, advisory): {} {}{}, worst at ({}, {})",
+                pixelCount(p.pixelsFailed), p.pixelsFailed == 1 ? "differs" : "differ",
                 p.nonfinitePixels == 0
                     ? std::string()
                     : fmt::format(" ({} not comparable: NaN or Inf)", p.nonfinitePixels),

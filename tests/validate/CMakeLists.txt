@@ -5,13 +5,14 @@ stencilref_add_test(validate TIMEOUT 120
     expectation_schema_test.cpp
     expectations_test.cpp
     hardening_test.cpp
+    junit_schema_test.cpp
     report_browser_test.cpp
     report_json_test.cpp
     report_writers_test.cpp
     suite_test.cpp
 )
 target_link_libraries(validate_test PRIVATE stencilref::validate stencilref::scenes
-    stencilref::compare stencilref::core nlohmann_json::nlohmann_json)
+    stencilref::compare stencilref::core nlohmann_json::nlohmann_json pugixml::pugixml)
 
 # The hostile-input probe: about 150 cases of the hardening issue's ten kinds (shell code in
 # names, paths out of the report, outputs that are inputs, interrupted and concurrent runs, full
