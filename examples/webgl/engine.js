@@ -105,6 +105,7 @@ in vec3 aNormal;
 in vec2 aUv;
 uniform mat4 uFlatten;       // the shadow matrix, identity outside the shadow passes
 uniform mat4 uClipFromWorld; // P * V * R
+uniform mat4 uEyeFromWorld;  // V * R: the depth AOV, unfolded through the mirror
 uniform vec4 uMirrorPlane;   // keep n.p + d >= 0 (WebGL has no clip distances: the fragment
 uniform vec4 uCasterPlane;   // shader discards instead)
 out vec3 vWorld;
@@ -112,6 +113,7 @@ out vec3 vNormal;
 out vec2 vUv;
 out float vClipMirror;
 out float vClipCaster;
+out float vDepth;
 invariant gl_Position;       // the mark pass must meet the scene pass's depths exactly
 void main() {
   vec4 world = vec4(aPosition, 1.0);
@@ -119,6 +121,7 @@ void main() {
   gl_Position = uClipFromWorld * flattened;
   vClipMirror = dot(uMirrorPlane, flattened);
   vClipCaster = dot(uCasterPlane, world);
+  vDepth = -(uEyeFromWorld * flattened).z;
   vWorld = aPosition;        // reflected surfaces are lit where they really are
   vNormal = aNormal;
   vUv = aUv;
@@ -131,6 +134,7 @@ in vec3 vNormal;
 in vec2 vUv;
 in float vClipMirror;
 in float vClipCaster;
+in float vDepth;
 uniform bool uConstant;      // a constant colour: the depth reset and the shadows
 uniform vec4 uColor;
 uniform vec3 uAlbedo;
@@ -140,9 +144,21 @@ uniform vec3 uAmbient;
 uniform int uLightCount;
 uniform vec4 uLightVector[8];
 uniform vec3 uLightColor[8];
-out vec4 oColor;
+uniform vec4 uIds;           // objectId, bounces, receiver, mirror
+uniform bool uLayer;         // the shadowLayers count: 1 per flattened fragment
+uniform bool uFarZ;          // the depth reset: Z = +inf, as for the background
+// The colour and the AOVs (docs/engines.md, section 6), one render target each. A pass picks
+// the targets it writes with drawBuffers; see state() for which.
+layout(location = 0) out vec4 oColor;
+layout(location = 1) out vec4 oIds;    // objectId, bounces, receiver, mirror
+layout(location = 2) out vec4 oLit;    // 1 - shadow: the shadow blend takes it to 0
+layout(location = 3) out vec4 oCounts; // shadowLayers, Z, stencil (added at the end)
 void main() {
   if (vClipMirror < 0.0 || vClipCaster < 0.0) discard;
+  oIds = uIds;
+  oLit = vec4(1.0);
+  float z = uFarZ ? uintBitsToFloat(0x7f800000u) : vDepth;
+  oCounts = uLayer ? vec4(1.0, 0.0, 0.0, 0.0) : vec4(0.0, z, 0.0, 0.0);
   if (uConstant) { oColor = uColor; return; }
   // albedo(uv) * (ambient + sum colour * max(0, n.l)), linear RGB, no fall-off
   vec3 n = normalize(vNormal);
@@ -165,21 +181,60 @@ function compile(gl, type, source) {
   return s;
 }
 
+function link(gl, vertex, fragment, attributes) {
+  const program = gl.createProgram();
+  gl.attachShader(program, compile(gl, gl.VERTEX_SHADER, vertex));
+  gl.attachShader(program, compile(gl, gl.FRAGMENT_SHADER, fragment));
+  attributes.forEach((name, location) => gl.bindAttribLocation(program, location, name));
+  gl.linkProgram(program);
+  if (!gl.getProgramParameter(program, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(program));
+  return program;
+}
+
+// The stencil AOV: WebGL cannot read the stencil buffer back, so one full-screen quad per bit,
+// drawn where that bit is set, adds the bit's value into target 3's third channel.
+const QUAD_VERTEX = `#version 300 es
+in vec2 aCorner;
+void main() { gl_Position = vec4(aCorner, 0.0, 1.0); }`;
+const QUAD_FRAGMENT = `#version 300 es
+precision highp float;
+uniform float uBit;
+layout(location = 3) out vec4 oCounts;
+void main() { oCounts = vec4(0.0, 0.0, uBit, 0.0); }`;
+
 // ---------------------------------------------------------------------------------------------
 // The stencil bits (docs/engines.md): mirror id 0-2, receiver id 3-6, accept-once 7.
 const MIRROR_MASK = 0x07, RECEIVER_MASK = 0x78, RECEIVER_SHIFT = 3, ACCEPT_ONCE = 0x80;
 const NO_CLIP = [0, 0, 0, 1];
 
-const PROTECTIONS = {
-  "stencil": {mirrorStencil: true, shadowStencil: true, receiverStencil: true},
-  "no-mirror-stencil": {mirrorStencil: false, shadowStencil: true, receiverStencil: true},
-  "no-shadow-stencil": {mirrorStencil: true, shadowStencil: false, receiverStencil: true},
-  "no-receiver-stencil": {mirrorStencil: true, shadowStencil: true, receiverStencil: false},
-  "naive": {mirrorStencil: false, shadowStencil: false, receiverStencil: false},
+// The protections of docs/technique.md, by toggle: each variant turns some of them off.
+const TOGGLES = {
+  "no-mirror-stencil": "mirrorStencil",
+  "no-clip-plane": "clipPlane",
+  "no-cull-flip": "cullFlip",
+  "no-depth-reset": "depthReset",
+  "no-shadow-stencil": "shadowStencil",
+  "no-receiver-stencil": "receiverStencil",
+  "no-caster-clip": "casterClip",
 };
+const NAIVE = ["no-mirror-stencil", "no-shadow-stencil", "no-receiver-stencil"];
 
-async function renderScene(url, variant, scale = 1) {
-  const protections = PROTECTIONS[variant];
+// "stencil" (every protection on), "naive" (the three stencil tests off), or toggles joined by
+// commas ("no-clip-plane", "no-mirror-stencil,no-cull-flip"); null for anything else.
+function protectionsOf(variant) {
+  const on = {};
+  for (const p of Object.values(TOGGLES)) on[p] = true;
+  if (variant === "stencil") return on;
+  const toggles = variant === "naive" ? NAIVE : variant.split(",");
+  for (const t of toggles) {
+    if (!(t in TOGGLES)) return null;
+    on[TOGGLES[t]] = false;
+  }
+  return on;
+}
+
+async function renderScene(url, variant, scale = 1, options = {}) {
+  const protections = protectionsOf(variant);
   if (!protections) throw new Error(`unknown variant ${variant}`);
   const {doc, accessor, images} = await loadGltf(url);
   const extras = doc.scenes[0].extras.stencilref;
@@ -198,13 +253,20 @@ async function renderScene(url, variant, scale = 1) {
   // Blending into RGBA32F needs EXT_float_blend; RGBA16F blends without it.
   const colourFormat = gl.getExtension("EXT_float_blend") ? gl.RGBA32F : gl.RGBA16F;
 
-  // An off-screen framebuffer: linear float colour, depth 24 + stencil 8, one sample.
+  // An off-screen framebuffer, one sample: linear float colour and the three AOV targets of the
+  // fragment shader, depth 24 + stencil 8.
   const fbo = gl.createFramebuffer();
   gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
-  const colour = gl.createRenderbuffer();
-  gl.bindRenderbuffer(gl.RENDERBUFFER, colour);
-  gl.renderbufferStorage(gl.RENDERBUFFER, colourFormat, fineWidth, fineHeight);
-  gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, colour);
+  const TARGETS = 4;
+  if (gl.getParameter(gl.MAX_DRAW_BUFFERS) < TARGETS) throw new Error("fewer than 4 draw buffers");
+  for (let t = 0; t < TARGETS; ++t) {
+    const target = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, target);
+    gl.renderbufferStorage(gl.RENDERBUFFER, colourFormat, fineWidth, fineHeight);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0 + t, gl.RENDERBUFFER, target);
+  }
+  const drawTo = (targets) => gl.drawBuffers(
+      [...Array(TARGETS).keys()].map((t) => targets.includes(t) ? gl.COLOR_ATTACHMENT0 + t : gl.NONE));
   const depthStencil = gl.createRenderbuffer();
   gl.bindRenderbuffer(gl.RENDERBUFFER, depthStencil);
   gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH24_STENCIL8, fineWidth, fineHeight);
@@ -214,14 +276,7 @@ async function renderScene(url, variant, scale = 1) {
     throw new Error("the framebuffer is incomplete");
   gl.viewport(0, 0, fineWidth, fineHeight);
 
-  const program = gl.createProgram();
-  gl.attachShader(program, compile(gl, gl.VERTEX_SHADER, VERTEX));
-  gl.attachShader(program, compile(gl, gl.FRAGMENT_SHADER, FRAGMENT));
-  gl.bindAttribLocation(program, 0, "aPosition");
-  gl.bindAttribLocation(program, 1, "aNormal");
-  gl.bindAttribLocation(program, 2, "aUv");
-  gl.linkProgram(program);
-  if (!gl.getProgramParameter(program, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(program));
+  const program = link(gl, VERTEX, FRAGMENT, ["aPosition", "aNormal", "aUv"]);
   gl.useProgram(program);
   const u = (name) => gl.getUniformLocation(program, name);
 
@@ -292,9 +347,15 @@ async function renderScene(url, variant, scale = 1) {
   const eye = cam.eye;
 
   // One draw of object o.
-  const draw = (o, {clipFromWorld, flatten = identity(), mirrorPlane = NO_CLIP,
-                    casterPlane = NO_CLIP, constant = null}) => {
+  // ids: the objectId, bounces, receiver and mirror AOVs it writes (where its pass writes them).
+  const draw = (o, {clipFromWorld, eyeFromWorld = view, flatten = identity(), mirrorPlane = NO_CLIP,
+                    casterPlane = NO_CLIP, constant = null, ids = [0, 0, 0, 0], layer = false,
+                    farZ = false}) => {
     gl.uniformMatrix4fv(u("uClipFromWorld"), false, new Float32Array(clipFromWorld));
+    gl.uniformMatrix4fv(u("uEyeFromWorld"), false, new Float32Array(eyeFromWorld));
+    gl.uniform4fv(u("uIds"), ids);
+    gl.uniform1i(u("uLayer"), layer ? 1 : 0);
+    gl.uniform1i(u("uFarZ"), farZ ? 1 : 0);
     gl.uniformMatrix4fv(u("uFlatten"), false, new Float32Array(flatten));
     gl.uniform4fv(u("uMirrorPlane"), mirrorPlane);
     gl.uniform4fv(u("uCasterPlane"), casterPlane);
@@ -331,9 +392,18 @@ async function renderScene(url, variant, scale = 1) {
       gl.cullFace(gl.BACK);
       gl.frontFace(s.cull === "cw" ? gl.CW : gl.CCW);
     }
+    // The targets a pass writes: 0 colour, 1 (objectId, bounces, receiver, mirror), 2 lit
+    // (1 - shadow), 3 (shadowLayers, Z, stencil). The colour mask is one for every target, so
+    // keepMirror (the passes inside a mirror) masks alpha: target 1's mirror, which only the
+    // scene pass writes; the colour's alpha is not read.
+    drawTo(s.targets ?? [0, 1, 2, 3]);
     const colourWrite = s.colourWrite ?? true;
-    gl.colorMask(colourWrite, colourWrite, colourWrite, colourWrite && !s.blend);
-    if (s.blend === "shadow") {  // dst * (1 - alpha)
+    gl.colorMask(colourWrite, colourWrite, colourWrite, colourWrite && !s.blend && !s.keepMirror);
+    if (s.blend === "add") {  // dst + src: counting
+      gl.enable(gl.BLEND);
+      gl.blendEquation(gl.FUNC_ADD);
+      gl.blendFunc(gl.ONE, gl.ONE);
+    } else if (s.blend === "shadow") {  // dst * (1 - alpha)
       gl.enable(gl.BLEND);
       gl.blendEquation(gl.FUNC_ADD);
       gl.blendFunc(gl.ZERO, gl.ONE_MINUS_SRC_ALPHA);
@@ -353,23 +423,26 @@ async function renderScene(url, variant, scale = 1) {
     }
   };
 
-  // 0. Clear: colour to the background (linear), depth to 1, stencil to 0.
+  // 0. Clear: colour to the background (linear), each AOV to its fill (aov.md: 0, Z +inf),
+  //    depth to 1, stencil to 0.
   gl.colorMask(true, true, true, true);
   gl.depthMask(true);
   gl.stencilMask(0xff);
-  gl.clearColor(extras.background[0], extras.background[1], extras.background[2], 1);
-  gl.clearDepth(1);
-  gl.clearStencil(0);
-  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT);
+  drawTo([0, 1, 2, 3]);
+  gl.clearBufferfv(gl.COLOR, 0, [...extras.background, 1]);
+  gl.clearBufferfv(gl.COLOR, 1, [0, 0, 0, 0]);
+  gl.clearBufferfv(gl.COLOR, 2, [1, 1, 1, 1]);
+  gl.clearBufferfv(gl.COLOR, 3, [0, Infinity, 0, 0]);
+  gl.clearBufferfi(gl.DEPTH_STENCIL, 0, 1, 0);
 
   const direct = mul(projection, view);
 
   // 1. The scene; each object writes its receiver id into bits 3-6.
   state({depthFunc: gl.LESS, stencil: {func: gl.ALWAYS, ref: 0, writeMask: RECEIVER_MASK, pass: gl.REPLACE}});
-  for (const o of objects) {
+  objects.forEach((o, i) => {
     gl.stencilFunc(gl.ALWAYS, o.receiverId << RECEIVER_SHIFT, 0xff);
-    draw(o, {clipFromWorld: direct});
-  }
+    draw(o, {clipFromWorld: direct, ids: [i + 1, 0, o.role.receiver ? 1 : 0, o.role.mirror ? 1 : 0]});
+  });
 
   // 2. The planar shadows, on every receiver the shadow light reaches from the front.
   const drawShadows = (reflect, mirrorId, mirrorPlane) => {
@@ -383,26 +456,35 @@ async function renderScene(url, variant, scale = 1) {
       const side = dot4(normalised, light);
       if (side <= 0) return;  // lit from behind: no shadow
       const plane = normalised;  // already on the light's side
+      const ref = (receiver.receiverId << RECEIVER_SHIFT) | mirrorId;
+      const params = {
+        clipFromWorld: mul(direct, reflect),
+        eyeFromWorld: mul(view, reflect),
+        flatten: shadowMatrix(light, plane),
+        mirrorPlane: reflected && protections.clipPlane ? mirrorPlane : NO_CLIP,
+        casterPlane: protections.casterClip ? plane : NO_CLIP,
+        constant: [0, 0, 0, alpha],
+      };
+      const drawCasters = (extra) => objects.forEach((c, ci) => {
+        if (ci !== r && c.role.castsShadow) draw(c, {...params, ...extra});
+      });
+      // a. The shadowLayers AOV (not the technique): every flattened fragment on this
+      //    receiver's pixels counted, never accept-once, whatever the variant.
+      state({cull: "none", depthWrite: false, polygonOffset: true, blend: "add", targets: [3],
+             stencil: {func: gl.EQUAL, ref, mask: RECEIVER_MASK | MIRROR_MASK, writeMask: 0}});
+      drawCasters({layer: true});
+      // b. Darken, into the colour and the shadow AOV.
       let mask = 0;
       if (protections.shadowStencil) mask |= ACCEPT_ONCE;
       if (protections.receiverStencil) mask |= RECEIVER_MASK;
       if (reflected && protections.mirrorStencil) mask |= MIRROR_MASK;
       state({
-        cull: "none", depthWrite: false, polygonOffset: true, blend: "shadow",
-        stencil: mask ? {func: gl.EQUAL, ref: (receiver.receiverId << RECEIVER_SHIFT) | mirrorId,
-                         mask, writeMask: protections.shadowStencil ? ACCEPT_ONCE : 0,
+        cull: "none", depthWrite: false, polygonOffset: true, blend: "shadow", targets: [0, 2],
+        stencil: mask ? {func: gl.EQUAL, ref, mask,
+                         writeMask: protections.shadowStencil ? ACCEPT_ONCE : 0,
                          pass: gl.INVERT} : null,
       });
-      const params = {
-        clipFromWorld: mul(direct, reflect),
-        flatten: shadowMatrix(light, plane),
-        mirrorPlane: reflected ? mirrorPlane : NO_CLIP,
-        casterPlane: plane,
-        constant: [0, 0, 0, alpha],
-      };
-      objects.forEach((c, ci) => {
-        if (ci !== r && c.role.castsShadow) draw(c, params);
-      });
+      drawCasters({});
     });
   };
   drawShadows(identity(), 0, NO_CLIP);
@@ -427,35 +509,76 @@ async function renderScene(url, variant, scale = 1) {
       await new Promise((resolve) => setTimeout(resolve, 1));
     if (!gl.getQueryParameter(query, gl.QUERY_RESULT)) continue;  // hidden: nothing to reflect
 
-    // b. Reset the depth inside the mirror: the far plane, in the background colour.
-    state({depthFunc: gl.ALWAYS, farDepth: true, stencil: inside});
-    draw(mirror, {clipFromWorld: direct, constant: [...extras.background, 1]});
+    // b. Reset the depth inside the mirror: the far plane, in the background colour (a
+    //    reflection of nothing: bounces 1, objectId 0, Z +inf).
+    if (protections.depthReset) {
+      state({depthFunc: gl.ALWAYS, farDepth: true, stencil: inside, keepMirror: true});
+      draw(mirror, {clipFromWorld: direct, constant: [...extras.background, 1], ids: [0, 1, 0, 0],
+                    farZ: true});
+    }
 
     // c. The reflected scene, fronts clockwise, clipped at the mirror, inside the mirror.
     const reflect = reflectMatrix(mp);
-    const clipFromWorld = mul(direct, reflect);
-    state({depthFunc: gl.LESS, cull: "cw",
+    const clipFromWorld = mul(direct, reflect), eyeFromWorld = mul(view, reflect);
+    state({depthFunc: gl.LESS, cull: protections.cullFlip ? "cw" : "ccw", keepMirror: true,
            stencil: {func: protections.mirrorStencil ? gl.EQUAL : gl.ALWAYS, ref: id,
                      mask: MIRROR_MASK, writeMask: RECEIVER_MASK, pass: gl.REPLACE}});
     objects.forEach((o, i) => {
       if (i === m) return;
       gl.stencilFunc(protections.mirrorStencil ? gl.EQUAL : gl.ALWAYS,
                      (o.receiverId << RECEIVER_SHIFT) | id, MIRROR_MASK);
-      draw(o, {clipFromWorld, mirrorPlane: mp});
+      draw(o, {clipFromWorld, eyeFromWorld, mirrorPlane: protections.clipPlane ? mp : NO_CLIP,
+               ids: [i + 1, 1, o.role.receiver ? 1 : 0, 0]});
     });
 
     // d. The shadows in the reflection.
     drawShadows(reflect, id, mp);
 
-    // e. The mirror's own surface over the reflection, weight 1 - reflectance.
-    state({depthFunc: gl.ALWAYS, blend: "mirror", reflectance: mirror.role.reflectance, stencil: inside});
+    // e. The mirror's own surface over the reflection, weight 1 - reflectance (colour only).
+    state({depthFunc: gl.ALWAYS, blend: "mirror", reflectance: mirror.role.reflectance,
+           stencil: inside, targets: [0]});
     draw(mirror, {clipFromWorld: direct});
   }
 
-  // Read back the linear colour and encode it as an 8-bit sRGB screenshot, row 0 at the top.
-  const pixels = new Float32Array(fineWidth * fineHeight * 4);
-  gl.readPixels(0, 0, fineWidth, fineHeight, gl.RGBA, gl.FLOAT, pixels);
+  // The stencil AOV: bit b's value added where the final stencil has bit b set.
+  if (options.aovs) {
+    const quad = link(gl, QUAD_VERTEX, QUAD_FRAGMENT, ["aCorner"]);
+    gl.useProgram(quad);
+    const vao = gl.createVertexArray();
+    gl.bindVertexArray(vao);
+    gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([-1, -1, 1, -1, -1, 1, 1, 1]), gl.STATIC_DRAW);
+    gl.enableVertexAttribArray(0);
+    gl.vertexAttribPointer(0, 2, gl.FLOAT, false, 0, 0);
+    state({depthFunc: gl.ALWAYS, depthWrite: false, cull: "none", blend: "add", targets: [3]});
+    gl.enable(gl.STENCIL_TEST);
+    gl.stencilMask(0);
+    for (let bit = 1; bit < 256; bit <<= 1) {
+      gl.stencilFunc(gl.EQUAL, bit, bit);
+      gl.uniform1f(gl.getUniformLocation(quad, "uBit"), bit);
+      gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+    }
+  }
+
+  // Read back target t at each pixel's centre sample, in GL's row order (bottom row first).
   const half = (scale - 1) / 2;
+  const fine = new Float32Array(fineWidth * fineHeight * 4);
+  const readTarget = (t) => {
+    gl.readBuffer(gl.COLOR_ATTACHMENT0 + t);
+    gl.readPixels(0, 0, fineWidth, fineHeight, gl.RGBA, gl.FLOAT, fine);
+    const out = new Float32Array(width * height * 4);
+    for (let y = 0; y < height; ++y)
+      for (let x = 0; x < width; ++x) {
+        // The centre sample of pixel (x, y) at scale s is fine pixel (s x + (s - 1) / 2,
+        // s y + (s - 1) / 2), whose centre is the pixel's centre.
+        const src = ((y * scale + half) * fineWidth + x * scale + half) * 4;
+        out.set(fine.subarray(src, src + 4), (y * width + x) * 4);
+      }
+    return out;
+  };
+  const colourPixels = readTarget(0);
+
+  // Encode the linear colour as an 8-bit sRGB screenshot, row 0 at the top.
   const encode = (v) => {
     const x = Math.min(1, Math.max(0, v || 0));
     const s = x <= 0.0031308 ? 12.92 * x : 1.055 * Math.pow(x, 1 / 2.4) - 0.055;
@@ -468,20 +591,47 @@ async function renderScene(url, variant, scale = 1) {
   const img = ctx.createImageData(width, height);
   for (let y = 0; y < height; ++y)
     for (let x = 0; x < width; ++x) {
-      // GL's rows count from the bottom; the centre sample of pixel (x, y) at scale s is fine
-      // pixel (s x + (s - 1) / 2, s y + (s - 1) / 2), whose centre is the pixel's centre.
-      const fx = x * scale + half, fy = (height - 1 - y) * scale + half;
-      const src = (fy * fineWidth + fx) * 4, dst = (y * width + x) * 4;
-      for (let k = 0; k < 3; ++k) img.data[dst + k] = encode(pixels[src + k]);
+      const src = ((height - 1 - y) * width + x) * 4, dst = (y * width + x) * 4;  // GL: bottom up
+      for (let k = 0; k < 3; ++k) img.data[dst + k] = encode(colourPixels[src + k]);
       img.data[dst + 3] = 255;
     }
   ctx.putImageData(img, 0, 0);
+
+  // The AOVs and the float colour, pixel-interleaved in the groups of AOV_GROUPS, rows bottom
+  // up (GL's order, and the Portable Float Map's).
+  let aovs = null;
+  if (options.aovs) {
+    const targets = [colourPixels, readTarget(1), readTarget(2), readTarget(3)];
+    const total = AOV_GROUPS.reduce((n, g) => n + g.length, 0);
+    aovs = new Float32Array(width * height * total);
+    let at = 0;
+    for (const group of AOV_GROUPS)
+      for (let p = 0; p < width * height; ++p)
+        for (const name of group) {
+          const [t, k, complement] = AOV_SOURCE[name];
+          const v = targets[t][p * 4 + k];
+          aovs[at++] = complement ? 1 - v : v;
+        }
+  }
   const error = gl.getError();
   const lose = gl.getExtension("WEBGL_lose_context");
   if (lose) lose.loseContext();
   if (error !== gl.NO_ERROR) throw new Error(`WebGL error ${error}`);
-  return {png: out.toDataURL("image/png"), width, height, scale,
+  return {png: out.toDataURL("image/png"), aovs, width, height, scale,
           renderer: colourFormat === gl.RGBA32F ? "RGBA32F" : "RGBA16F"};
 }
 
+// Where each channel of the EXR comes from: [target, component, stored as 1 - value].
+const AOV_SOURCE = {
+  R: [0, 0], G: [0, 1], B: [0, 2],
+  objectId: [1, 0], bounces: [1, 1], receiver: [1, 2], mirror: [1, 3],
+  shadow: [2, 0, true],
+  shadowLayers: [3, 0], Z: [3, 1], stencil: [3, 2],
+};
+// The channels in groups of 3 or 1 (a Portable Float Map holds 3 or 1), in EXR channel names.
+const AOV_GROUPS = [["R", "G", "B"], ["objectId", "bounces", "receiver"],
+                    ["mirror", "shadow", "shadowLayers"], ["Z"], ["stencil"]];
+
 window.renderScene = renderScene;
+window.TOGGLES = TOGGLES;
+window.AOV_GROUPS = AOV_GROUPS;
