@@ -2,12 +2,15 @@
 // it with the stencil technique, as docs/engines.md describes it. Nothing here comes from
 // stencilref's rasterizer; it is the template to adapt to your own engine (README.md).
 //
-//   renderScene(url, variant, scale = 1) -> Promise<{png: "data:image/png;base64,...", ...}>
+//   renderScene(url, variant, scale = 1, {aovs: false})
+//       -> Promise<{png: "data:image/png;base64,...", aovs: Float32Array | null, ...}>
 //
-// variant: "stencil" (every protection), "no-mirror-stencil", "no-shadow-stencil",
-// "no-receiver-stencil", or "naive" (those three off). scale > 1 (odd) renders scale × scale
-// times the pixels and keeps each pixel's centre sample: the same sample positions, with the
-// rasterizer's vertex snapping scale times finer (a diagnostic, not the engine's own precision).
+// variant: "stencil" (every protection), "naive" (the three stencil tests off), or protection
+// toggles joined by commas ("no-clip-plane", "no-mirror-stencil,no-cull-flip"; TOGGLES).
+// scale > 1 (odd) renders scale × scale times the pixels and keeps each pixel's centre sample:
+// the same sample positions, with the rasterizer's vertex snapping scale times finer (a
+// diagnostic, not the engine's own precision). With aovs, it also returns the float colour and
+// the AOVs at the pixel centres, in the channel groups of AOV_GROUPS.
 "use strict";
 
 // ---------------------------------------------------------------------------------------------
