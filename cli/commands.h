@@ -98,6 +98,7 @@ struct ValidateOptions {
     int threads = 0;                  ///< cores in all, 0 = every core
     std::string shard;                ///< "i/n", or empty
     int spp = 1;
+    std::string subpixelBits;          ///< --subpixel-bits, or empty: each image's declared
     std::vector<std::string> only;     ///< globs over scene names; empty: all
     std::vector<std::string> exclude;  ///< globs over scene names left out
     std::string testDir;               ///< the user's images, or empty

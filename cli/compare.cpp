@@ -141,7 +141,8 @@ void registerCompareOptions(CLI::App& sub, CompareOptions& o) {
     sub.add_option("--subpixel-bits", o.subpixelBitsText,
                    fmt::format("The coarsest sub-pixel precision the test's rasterizer may have: "
                                "positions up to 2^-(N+1) px off are 'edge' within a surface's "
-                               "sub-pixel detail (default: {}, GL's minimum)",
+                               "sub-pixel detail (default: the test's declared "
+                               "stencilref:subpixelBits, else {}, GL's minimum)",
                                compare::kDefaultSubpixelBits))
         ->type_name("N")
         ->check(integerIn(0, compare::kMaxSubpixelBits));
@@ -329,7 +330,7 @@ nlohmann::json resultJson(const CompareOptions& o, const compare::CompareConfig&
           {"failPercent", failPercent},
           {"edgeRadius", config.edgeRadius},
           {"edgeBudget", config.edgeBudget},
-          {"subpixelBits", config.subpixelBits},
+          {"subpixelBits", r.subpixelBits},
           {"force", config.force},
           {"warnAsError", config.warnAsError}}},
         {"metrics", r.metrics},

@@ -12,6 +12,7 @@
 #include "cli/outputs.h"
 #include "cli/progress.h"
 #include "cli/reproduce.h"
+#include "compare/compare.h"
 #include "core/error.h"
 #include "scenes/limits.h"
 #include "validate/merge_files.h"
@@ -113,6 +114,13 @@ CLI::App* addValidateCommand(CLI::App& app, ValidateOptions& o) {
     sub->add_option("--spp", o.spp, "Samples per pixel of the references and the rasterizer")
         ->capture_default_str()
         ->check(integerIn(1, scenes::kMaxSpp));
+    sub->add_option("--subpixel-bits", o.subpixelBits,
+                    fmt::format("The coarsest sub-pixel precision the images under test may have "
+                                "(see compare --subpixel-bits; default: each image's declared "
+                                "stencilref:subpixelBits, else {}, GL's minimum)",
+                                compare::kDefaultSubpixelBits))
+        ->type_name("N")
+        ->check(integerIn(0, compare::kMaxSubpixelBits));
     sub->add_option("--only", o.only,
                     "Only the scenes whose name (file stem) matches one of the GLOBs, as the\n"
                     "shell matches file names; an --only that keeps no scene is an error "
@@ -168,6 +176,7 @@ int runValidate(const ValidateOptions& o) {
     options.threads = o.threads;
     if (!o.shard.empty()) options.shard = parseShard(o.shard);
     options.spp = o.spp;
+    if (!o.subpixelBits.empty()) options.subpixelBits = std::stoi(o.subpixelBits);
     for (const std::string& glob : o.only) validate::checkGlob("--only", glob);
     for (const std::string& glob : o.exclude) validate::checkGlob("--exclude", glob);
     options.names.only = o.only;

@@ -61,9 +61,9 @@ void checkConfig(const CompareConfig& c) {
         throw bad(fmt::format("edge budget {} is not in [0, {}]", c.edgeBudget, kMaxPercent));
     if (c.edgeRadius < 0 || c.edgeRadius > kMaxEdgeRadius)
         throw bad(fmt::format("edge radius {} is not in [0, {}]", c.edgeRadius, kMaxEdgeRadius));
-    if (c.subpixelBits < -1 || c.subpixelBits > kMaxSubpixelBits)
+    if (c.subpixelBits && (*c.subpixelBits < 0 || *c.subpixelBits > kMaxSubpixelBits))
         throw bad(
-            fmt::format("sub-pixel bits {} is not in -1..{}", c.subpixelBits, kMaxSubpixelBits));
+            fmt::format("sub-pixel bits {} is not in 0..{}", *c.subpixelBits, kMaxSubpixelBits));
     if (c.threads < 0) throw bad(fmt::format("thread count {} is negative", c.threads));
     for (const ChannelTolerance& ch : c.channels) {
         if (ch.name.empty()) throw bad("an empty channel name");
@@ -267,6 +267,22 @@ std::vector<ArtifactClass> failingClasses(const CompareResult& result,
 namespace {
 
 /// The checks both entry points make before any pixel: the config, the sizes, the asked
+/// The sub-pixel precision an image declares (aov::kMetaSubpixelBits), nullopt when it
+/// declares none; a value that is no whole number in 0..kMaxSubpixelBits is an error.
+std::optional<int> declaredSubpixelBits(const ImageInfo& image, const std::string& name) {
+    const auto it = image.metadata.find(aov::kMetaSubpixelBits);
+    if (it == image.metadata.end()) return std::nullopt;
+    const std::string& text = it->second;
+    int bits = -1;
+    if (!text.empty() && text.size() <= 2 &&
+        std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+        bits = std::stoi(text);
+    if (bits < 0 || bits > kMaxSubpixelBits)
+        throw Error(name, fmt::format("metadata '{}' is '{}': a whole number in 0..{} was expected",
+                                      aov::kMetaSubpixelBits, text, kMaxSubpixelBits));
+    return bits;
+}
+
 /// channels, the metadata. Fills the result's size, space and provenance.
 void checkPair(const ImageInfo& reference, const ImageInfo& test, const CompareConfig& config,
                CompareResult& result) {
@@ -289,6 +305,9 @@ void checkPair(const ImageInfo& reference, const ImageInfo& test, const CompareC
     result.height = reference.height;
     result.space = config.space;
     result.provenance = detail::checkProvenance(reference, test, config, result.notes);
+    result.subpixelBits = config.subpixelBits
+                              ? *config.subpixelBits
+                              : declaredSubpixelBits(test, testName).value_or(kDefaultSubpixelBits);
 }
 
 detail::MetricsInput metricsInput(const ImageInfo& reference, const CompareConfig& config,
@@ -378,6 +397,9 @@ CompareResult compare(const Image& reference, const Image& test, const CompareCo
         d.aovs = aovs;
         d.state = pass.state.get();
         d.shadowAlpha = result.provenance.shadowAlpha;
+        d.subpixelBits = result.subpixelBits;
+        const auto alpha = reference.metadata().find(aov::kMetaShadowAlpha);
+        d.shadowless = alpha != reference.metadata().end() && alpha->second == aov::kNoShadow;
         result.diagnosis = detail::diagnose(d, classMap);
         for (const NotDiagnosable& n : result.diagnosis.impossible)
             result.notes.push_back(fmt::format("{} cannot occur: {}", className(n.cls), n.reason));

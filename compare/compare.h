@@ -103,8 +103,9 @@ struct CompareConfig {
     /// The coarsest sub-pixel precision (GL_SUBPIXEL_BITS) the test's rasterizer may have:
     /// positions up to 2^-(bits+1) pixel off are tolerated as `edge` where the reference has
     /// detail finer than a pixel (docs/compare.md). Default GL's minimum; each bit more halves
-    /// the tolerance; 0..kMaxSubpixelBits.
-    int subpixelBits = kDefaultSubpixelBits;
+    /// the tolerance; 0..kMaxSubpixelBits. nullopt: the precision the test declares (its
+    /// `subpixelBits` metadata), else kDefaultSubpixelBits.
+    std::optional<int> subpixelBits;
     /// Also compare A (raw, thresholds as for colour).
     bool compareAlpha = false;
     /// AOV channels compared raw; each must exist in both images.
@@ -267,6 +268,9 @@ struct CompareResult {
     std::vector<ChannelResult> channels;  ///< one per CompareConfig::channels entry
     Diagnosis diagnosis;
     ProvenanceReport provenance;
+    /// The sub-pixel precision the tolerance used: CompareConfig::subpixelBits, else the
+    /// test's declared one, else kDefaultSubpixelBits.
+    int subpixelBits = kDefaultSubpixelBits;
     /// Facts about the inputs a user should know (unknown provenance, a different max depth).
     std::vector<std::string> notes;
     /// One line per set-up mistake that explains a test differing everywhere (flipped, ...).

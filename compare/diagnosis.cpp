@@ -51,6 +51,10 @@ constexpr float kHalfStep = 0.5f / 255.0f;
 /// The most extra shadow layers a darker reflected shadow is taken for from colour alone, where
 /// the mirror's own term hides k (Classifier::decideShadowClass).
 constexpr double kMirrorLayers = 2.0;
+/// How many of its 8 neighbours a pixel that colour alone takes for a reflected shadow blended
+/// again needs of the same kind: one more than scattered speckle has failing around it
+/// (kScatteredFailures), and what the corner pixel of the smallest area, 2 × 2, has.
+constexpr int kCoherentNeighbours = kScatteredFailures + 1;
 /// k above this is counted in the histogram's last bin.
 constexpr int kMaxLayers = 64;
 
@@ -101,7 +105,7 @@ public:
           m_encoder(in.config->space),
           m_fail(float(in.config->failThreshold / 255.0)),
           m_radius(in.config->edgeRadius),
-          m_envelopeScale(envelopeScale(in.config->subpixelBits)),
+          m_envelopeScale(envelopeScale(in.subpixelBits)),
           m_ref(aovPlanes(*in.reference)),
           m_test(aovPlanes(*in.test)),
           m_virtuals(virtualImages(*in.reference)) {
@@ -123,8 +127,8 @@ public:
     ArtifactClass classify(int x, int y, std::uint16_t& undecided, ShadowDecision& shadow) const {
         const std::size_t i = index(x, y);
         if (m_in.state[i] & kNonfinite) return ArtifactClass::Nonfinite;
-        if (nearDiscontinuity(x, y) &&
-            (matchesBothWays(x, y) || withinEnvelope(x, y) || thinFeature(x, y)))
+        if (nearDiscontinuity(x, y) && (matchesBothWays(x, y) || withinEnvelope(x, y) ||
+                                        thinFeature(x, y) || shadowOutline(x, y)))
             return ArtifactClass::Edge;
 
         const bool inMirror = m_ref.mirror[i] != 0.0f;
@@ -305,6 +309,41 @@ private:
         return surface && found;
     }
 
+    /// A shadow's outline a pixel off, told by the test's own `shadow`: it says the pixel is
+    /// shadowed where the reference's is lit (or lit where the reference's is shadowed), the
+    /// colour moves the way a shadow does (darker, or brighter), and the reference takes the
+    /// test's shadow state at a pixel of the same surface (objectId, mirror, receiver) within
+    /// the edge radius. As for a thin feature, few pixels around it fail (kScatteredFailures):
+    /// a shadow edge moved by the rasterizer's precision fails in scattered pixels, a missing,
+    /// false or overhanging shadow covers an area. On a textured receiver the test's value need
+    /// not occur in the reference nearby, which is why the two-way search misses it.
+    bool shadowOutline(int x, int y) const {
+        if (!m_test.shadow) return false;
+        const std::size_t p = index(x, y);
+        const bool testShadowed = m_test.shadow[p] != 0.0f;
+        if (testShadowed == (m_ref.shadow[p] != 0.0f)) return false;
+        const float lumRef = luminance(m_in.referenceColour.load(p));
+        const float lumTest = luminance(m_in.testColour.load(p));
+        if (testShadowed ? !(lumTest < lumRef) : !(lumTest > lumRef)) return false;
+        const float shownId = m_test.objectId ? m_test.objectId[p] : m_ref.objectId[p];
+        const int x0 = std::max(0, x - m_radius), x1 = std::min(m_width - 1, x + m_radius);
+        const int y0 = std::max(0, y - m_radius), y1 = std::min(m_height - 1, y + m_radius);
+        bool found = false;
+        int failing = 0;
+        for (int qy = y0; qy <= y1; ++qy)
+            for (int qx = x0; qx <= x1; ++qx) {
+                const std::size_t q = index(qx, qy);
+                if (q == p) continue;
+                if ((m_in.state[q] & kFailing) && ++failing > kScatteredFailures) return false;
+                found =
+                    found ||
+                    ((m_ref.shadow[q] != 0.0f) == testShadowed &&
+                     m_ref.objectId[q] == m_ref.objectId[p] && m_ref.objectId[q] == shownId &&
+                     m_ref.mirror[q] == m_ref.mirror[p] && m_ref.receiver[q] == m_ref.receiver[p]);
+            }
+        return found;
+    }
+
     /// Whether the test at i shows one of the reference's virtual images: that image differs
     /// from the reference there, and the test lies less than half as far from it.
     bool showsVirtualImage(std::size_t i) const {
@@ -353,6 +392,8 @@ private:
     /// shadow factor: a mirror pixel adds the mirror's own shaded surface to the reflection, so
     /// a reflected shadow blended twice is darker by less than (1 − alpha).
     ShadowDecision decideShadow(std::size_t i, bool inMirror) const {
+        // A scene without a shadow has no shadow artifact: nothing is left undecided.
+        if (m_in.shadowless) return ShadowDecision{};
         ShadowDecision d = decideShadowClass(i, inMirror);
         // The test's own shadow is evidence over the colour: a pixel it says is unshadowed
         // took no shadow layer, one it says is shadowed did not lose its shadow.
@@ -412,19 +453,44 @@ private:
     /// mirror's own term dilutes the ratio, so k cannot be read; a reflected shadow blended
     /// again is darker by less than (1 − alpha) per layer, never by more. No other class darkens
     /// a shadowed receiver, so a test darker within that range (up to kMirrorLayers extra
-    /// layers) is double_blend, its k unknown (0); anything else stays undecided.
-    ShadowDecision reflectedShadowBlendedAgain(simd::vfloat4 ref, simd::vfloat4 tst) const {
+    /// layers) is double_blend, its k unknown (0); anything else stays undecided. A shadow
+    /// blended again covers an area, so the pixel also needs kCoherentNeighbours of its 8
+    /// neighbours to be failing pixels of the same kind; lone speckle (a minified texture seen
+    /// through a rasterizer of coarse precision) is not double_blend.
+    ShadowDecision reflectedShadowBlendedAgain(std::size_t i) const {
         ShadowDecision d;
-        const double lumRef = luminance(ref), lumTest = luminance(tst);
-        if (m_alphaValid && lumTest < lumRef &&
-            lumTest >= std::exp(kMirrorLayers * m_logKeep) * lumRef) {
-            d.cls = ArtifactClass::DoubleBlend;
-            return d;
+        if (blendedAgainInMirror(i)) {
+            const int x = int(i % std::size_t(m_width)), y = int(i / std::size_t(m_width));
+            int alike = 0;
+            for (int qy = std::max(0, y - 1); qy <= std::min(m_height - 1, y + 1); ++qy)
+                for (int qx = std::max(0, x - 1); qx <= std::min(m_width - 1, x + 1); ++qx) {
+                    const std::size_t q = index(qx, qy);
+                    if (q != i && (m_in.state[q] & kFailing) && blendedAgainInMirror(q)) ++alike;
+                }
+            if (alike >= kCoherentNeighbours) {
+                d.cls = ArtifactClass::DoubleBlend;
+                return d;
+            }
         }
+        const double lumRef = luminance(m_in.referenceColour.load(i));
+        const double lumTest = luminance(m_in.testColour.load(i));
         d.decided = false;
         d.missing =
             bit(lumTest < lumRef ? ArtifactClass::DoubleBlend : ArtifactClass::MissingShadow);
         return d;
+    }
+
+    /// Whether pixel i lies on a receiver the reference shows in shadow inside a mirror (and
+    /// the test shows that receiver, where it says), darker in the test by at most
+    /// kMirrorLayers extra layers: what a reflected shadow blended again looks like in colour.
+    bool blendedAgainInMirror(std::size_t i) const {
+        if (!m_alphaValid || m_ref.mirror[i] == 0.0f || m_ref.receiver[i] == 0.0f ||
+            m_ref.shadow[i] == 0.0f)
+            return false;
+        if (m_test.objectId && m_test.objectId[i] != m_ref.objectId[i]) return false;
+        const double lumRef = luminance(m_in.referenceColour.load(i));
+        const double lumTest = luminance(m_in.testColour.load(i));
+        return lumTest < lumRef && lumTest >= std::exp(kMirrorLayers * m_logKeep) * lumRef;
     }
 
     /// decideShadow before the test's `shadow` is heard.
@@ -449,7 +515,7 @@ private:
                 }
                 if (d.cls == ArtifactClass::None && inMirror && !m_test.shadowLayers &&
                     !m_test.shadow)
-                    return reflectedShadowBlendedAgain(ref, tst);
+                    return reflectedShadowBlendedAgain(i);
                 if (d.cls != ArtifactClass::None || !inMirror || !m_test.shadowLayers) return d;
             }
             if (m_test.shadowLayers && darker && m_test.shadowLayers[i] >= 1.5f) {
@@ -464,7 +530,7 @@ private:
                 return d;
             }
             if (const auto q = quantisedShadow(i, receiver, inShadow)) return *q;
-            if (inMirror) return reflectedShadowBlendedAgain(ref, tst);
+            if (inMirror) return reflectedShadowBlendedAgain(i);
             // Darker it could be blended again, brighter it could have lost its shadow.
             d.decided = false;
             d.missing = bit(darker ? ArtifactClass::DoubleBlend : ArtifactClass::MissingShadow);
@@ -679,6 +745,14 @@ Diagnosis diagnose(const DiagnosisInput& in, std::vector<ArtifactClass>& classMa
             d.impossible.push_back({ArtifactClass::MirrorLeak,
                                     "the reference shows no mirror and has no virtual<id> image: "
                                     "no reflection is drawn in view"});
+    }
+    if (in.shadowless) {
+        for (const ArtifactClass cls : {ArtifactClass::DoubleBlend, ArtifactClass::ShadowOverhang,
+                                        ArtifactClass::FalseShadow, ArtifactClass::MissingShadow})
+            d.impossible.push_back({cls,
+                                    "the scene has no shadow (the reference's shadowAlpha is "
+                                    "\"none\")"});
+        return d;
     }
     const std::string dark = fmt::format(
         "where the reference is darker than linear luminance {}, the test has no {} channel",

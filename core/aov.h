@@ -119,13 +119,16 @@ inline constexpr const char* kMetaLlvmVersion = "llvmVersion";
 inline constexpr const char* kMetaCpuIsa = "cpuIsa";
 inline constexpr const char* kMetaGlRenderer = "glRenderer";
 inline constexpr const char* kMetaGlVersion = "glVersion";
+/// raster: the sub-pixel bits it snapped vertices to (RasterConfig::subpixelBits); absent where
+/// it kept the driver's own precision. compare takes it as the test's declared precision.
+inline constexpr const char* kMetaSubpixelBits = "subpixelBits";
 
 /// Every metadata key above.
-inline constexpr std::array<const char*, 17> kMetadataKeys = {
+inline constexpr std::array<const char*, 18> kMetadataKeys = {
     kMetaRenderer,    kMetaVariant,       kMetaToggles,     kMetaSpp,         kMetaOffsets,
     kMetaMaxDepth,    kMetaLayers,        kMetaSceneFile,   kMetaSceneHash,   kMetaShadowAlpha,
     kMetaToolVersion, kMetaEmbreeVersion, kMetaMesaVersion, kMetaLlvmVersion, kMetaCpuIsa,
-    kMetaGlRenderer,  kMetaGlVersion};
+    kMetaGlRenderer,  kMetaGlVersion,     kMetaSubpixelBits};
 
 /// The value of kMetaShadowAlpha for a scene without a shadow.
 inline constexpr const char* kNoShadow = "none";

@@ -150,6 +150,7 @@ void FrameRenderer::writeMetadata(Image& image, const RasterConfig& config,
     m[aov::kMetaGlVersion] = glInfo().version;
     m[aov::kMetaMesaVersion] = glInfo().mesaVersion;
     m[aov::kMetaLlvmVersion] = glInfo().llvmVersion;
+    if (config.subpixelBits > 0) m[aov::kMetaSubpixelBits] = std::to_string(config.subpixelBits);
 }
 
 }  // namespace detail

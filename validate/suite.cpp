@@ -67,6 +67,7 @@ compare::CompareConfig compareConfig(const Context& ctx, const scenes::Threshold
     if (t.failPercent) config.failPercent = *t.failPercent;
     if (t.edgeRadius) config.edgeRadius = *t.edgeRadius;
     if (t.edgeBudget) config.edgeBudget = *t.edgeBudget;
+    config.subpixelBits = ctx.options.subpixelBits;
     config.keepClassMap = true;
     config.threads = ctx.threadsPerJob;
     return config;

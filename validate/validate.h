@@ -37,6 +37,10 @@ struct SuiteOptions {
     std::optional<Shard> shard;
     /// Samples per pixel of the references and the rasterizer.
     int spp = 1;
+    /// The coarsest sub-pixel precision the images under test may have
+    /// (compare::CompareConfig::subpixelBits); nullopt: each image's declared precision, else
+    /// compare::kDefaultSubpixelBits.
+    std::optional<int> subpixelBits;
     /// Which scenes by name (file stem). A filter that keeps no scene is an error.
     NameFilter names;
     /// A user's images instead of the rasterizer's: `<scene>.png|.exr` for the stencil variant,

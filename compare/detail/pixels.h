@@ -168,6 +168,10 @@ struct DiagnosisInput {
     std::vector<ComparedAov> aovs;
     const std::uint8_t* state = nullptr;  ///< PixelState bits per pixel
     std::optional<double> shadowAlpha;
+    /// The reference's metadata says its scene has no shadow (shadowAlpha "none"): no shadow
+    /// class can occur.
+    bool shadowless = false;
+    int subpixelBits = kDefaultSubpixelBits;  ///< the precision the positional envelope assumes
 };
 
 /// Classifies every failing pixel. `classMap` receives the class of every pixel.

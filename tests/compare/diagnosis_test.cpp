@@ -275,6 +275,45 @@ TEST(Diagnosis, AOnePixelShiftOfAShadowsEdgeIsEdgeOnly) {
     EXPECT_TRUE(onlyClass(r, ArtifactClass::Edge, 16)) << counts(r);
 }
 
+/// A texel of 1.2 times the lit colour on the receiver at `r` (x 40.. lies just right of the
+/// shadow's edge at x 39), in both images, and the test's shadow one pixel wider there: shadowed
+/// (half the texel), `shadow` 1, two layers, as a rasterizer writes its AOVs.
+Image shadowOutlineOff(const Frame& f, Image& ref, const Rect& r) {
+    fillColour(ref, r, scaled(Frame::kLit, 1.2f));
+    Image test = f.test(true);
+    fillColour(test, r, scaled(Frame::kLit, 0.6f));
+    fill(test, aov::kShadow, r, 1);
+    fill(test, aov::kShadowLayers, r, 2);
+    return test;
+}
+
+TEST(Diagnosis, AShadowOutlineAPixelOffOnATexelIsEdgeByTheTestsShadow) {
+    // The shadowed texel occurs nowhere in the reference, so the two-way search misses it;
+    // the test's shadow, taken by the reference one pixel left, tells the outline moved.
+    const Frame f;
+    Image ref = f.ref;
+    const Rect pixel = {40, 47, 40, 47};
+    const Image test = shadowOutlineOff(f, ref, pixel);
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::Edge, 1)) << counts(r);
+    // Without the test's shadow nothing says the outline moved: one layer on a lit receiver.
+    Image screenshot = f.test(false);
+    fillColour(screenshot, pixel, scaled(Frame::kLit, 0.6f));
+    const CompareResult fromColour = compare(ref, screenshot, {});
+    EXPECT_TRUE(onlyClass(fromColour, ArtifactClass::FalseShadow, 1)) << counts(fromColour);
+}
+
+TEST(Diagnosis, AShadowTooWideByAnAreaIsNoOutlineEvenWithTheTestsShadow) {
+    const Frame f;
+    Image ref = f.ref;
+    const Rect area = {40, 44, 43, 47};  // beside the shadow's edge, 4 × 4
+    const Image test = shadowOutlineOff(f, ref, area);
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_EQ(count(r, ArtifactClass::Edge), 0u) << counts(r);
+    EXPECT_EQ(r.metrics.pixelsOverFail, std::size_t(area.area()));
+    EXPECT_EQ(r.status, Status::Fail);
+}
+
 TEST(Diagnosis, AMissingEdgeIsNotEdge) {
     const Frame f;
     Image test = f.test(true);
@@ -311,6 +350,31 @@ TEST(Diagnosis, ScatteredPixelsWithinTheTexturesRangeAreEdgeAtFourSubpixelBits) 
     Image dark = test;
     for (const int x : {20, 30, 40}) fillColour(dark, {x, 60, x, 60}, scaled(Frame::kLit, 0.3f));
     EXPECT_EQ(count(compare(ref, dark, {}), ArtifactClass::Edge), 0u);
+}
+
+TEST(Diagnosis, WithoutASettingTheTestsDeclaredSubpixelBitsAreTaken) {
+    // The pixels of the test above, in a test that declares 8 bits: the envelope is the one of
+    // 8 bits unless a setting says otherwise.
+    const Frame f;
+    Image ref = f.ref, test = f.test(true);
+    checker(ref);
+    checker(test);
+    for (const int x : {20, 30, 40}) fillColour(test, {x, 60, x, 60}, scaled(Frame::kLit, 0.85f));
+    test.metadata()[aov::kMetaSubpixelBits] = "8";
+    const CompareResult declared = compare(ref, test, {});
+    EXPECT_EQ(declared.subpixelBits, 8);
+    EXPECT_EQ(count(declared, ArtifactClass::Edge), 0u) << counts(declared);
+    CompareConfig coarse;
+    coarse.subpixelBits = 4;
+    const CompareResult set = compare(ref, test, coarse);
+    EXPECT_EQ(set.subpixelBits, 4);
+    EXPECT_TRUE(onlyClass(set, ArtifactClass::Edge, 3)) << counts(set);
+    test.metadata().erase(aov::kMetaSubpixelBits);
+    EXPECT_EQ(compare(ref, test, {}).subpixelBits, kDefaultSubpixelBits);
+    for (const char* bad : {"", "x", "-1", "17", "4.5", "004"}) {
+        test.metadata()[aov::kMetaSubpixelBits] = bad;
+        EXPECT_THROW(compare(ref, test, {}), Error) << bad;
+    }
 }
 
 TEST(Diagnosis, AnAreaWithinTheTexturesRangeIsNoPositionError) {
@@ -428,6 +492,27 @@ TEST(Diagnosis, InsideAMirrorAScreenshotsDilutedDarkeningOfAShadowIsDoubleBlendO
     EXPECT_EQ(r.status, Status::Fail);
 }
 
+TEST(Diagnosis, InsideAMirrorALoneDilutedDarkerPixelOfAScreenshotIsNotDoubleBlend) {
+    // The diluted darkening of the test above, on one pixel and on a line of three: speckle,
+    // without kCoherentNeighbours (3) failing neighbours alike, stays reflection_mismatch; the
+    // 4 × 4 patch above, whose corners have three, is double_blend.
+    const Frame f;
+    Image ref = f.ref, test = f.test(false);
+    const Rect lone = {72, 42, 72, 42}, line = {76, 48, 78, 48};
+    const Rgb glass = {0.06f, 0.065f, 0.07f};
+    const auto mirrorPixel = [&](float shade) {
+        const Rgb r = scaled(Frame::kMirrorLit, 0.9f * shade);
+        return Rgb{r[0] + glass[0], r[1] + glass[1], r[2] + glass[2]};
+    };
+    fillColour(ref, Frame::kMirrorShadow, mirrorPixel(0.5f));
+    fillColour(test, Frame::kMirrorShadow, mirrorPixel(0.5f));
+    fillColour(test, lone, mirrorPixel(0.25f));
+    fillColour(test, line, mirrorPixel(0.25f));
+    const CompareResult r = compare(ref, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::ReflectionMismatch, lone.area() + line.area()))
+        << counts(r);
+}
+
 TEST(Diagnosis, InsideAMirrorAnotherObjectIsReflectionMismatch) {
     const Frame f;
     Image test = f.test(true);
@@ -505,6 +590,31 @@ TEST(Diagnosis, WithoutAMirrorInViewMirrorLeakCannotOccurAndStrayPixelsHaveABudg
     ASSERT_EQ(r.diagnosis.impossible.size(), 1u);
     EXPECT_EQ(r.diagnosis.impossible[0].cls, ArtifactClass::MirrorLeak);
     EXPECT_EQ(r.status, Status::Warn) << r.reason;  // 6 pixels, within 0.1 % of 6144
+}
+
+TEST(Diagnosis, InASceneWithoutAShadowTheShadowClassesCannotOccurAndDarkerPixelsHaveABudget) {
+    // Six sky pixels of a screenshot darker by half: with the shadow alpha unknown they could
+    // be shadow_overhang, undiagnosed; where the reference says the scene has no shadow they
+    // are other, within the budget.
+    const Frame f;
+    Image test = f.test(false);
+    test.metadata().clear();  // a screenshot: unknown provenance
+    fillColour(test, {40, 4, 42, 5}, scaled(Frame::kSky, 0.5f));
+    Image unknown = f.ref, shadowless = f.ref;
+    unknown.metadata().erase(aov::kMetaShadowAlpha);
+    shadowless.metadata()[aov::kMetaShadowAlpha] = aov::kNoShadow;
+    const CompareResult u = compare(unknown, test, {});
+    EXPECT_EQ(u.diagnosis.undiagnosedPixels, 6u) << counts(u);
+    EXPECT_EQ(u.status, Status::Fail);
+    const CompareResult r = compare(shadowless, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::Other, 6)) << counts(r);
+    EXPECT_EQ(r.diagnosis.undiagnosedPixels, 0u);
+    EXPECT_TRUE(r.diagnosis.notDiagnosable.empty());
+    std::size_t impossibleShadowClasses = 0;
+    for (const NotDiagnosable& n : r.diagnosis.impossible)
+        impossibleShadowClasses += n.cls != ArtifactClass::MirrorLeak;
+    EXPECT_EQ(impossibleShadowClasses, 4u);
+    EXPECT_EQ(r.status, Status::Warn) << r.reason;
 }
 
 TEST(Diagnosis, APixelTheTestSaysIsUnshadowedIsNoShadowClass) {

@@ -61,6 +61,18 @@ TEST(SubpixelBits, CoarseGridsMoveTheEdgesOntoThePixelCentres) {
     }
 }
 
+TEST(SubpixelBits, TheMetadataRecordsTheBitsSnappedToAndNothingWithoutSnapping) {
+    const scenes::Scene scene = scenes::parseScene(kScene, "subpixel.json");
+    RasterConfig config;
+    for (const int bits : {1, 4, 8}) {
+        config.subpixelBits = bits;
+        EXPECT_EQ(rasterize(scene, config).metadata().at(aov::kMetaSubpixelBits),
+                  std::to_string(bits));
+    }
+    config.subpixelBits = 0;  // the driver's own precision: nothing declared
+    EXPECT_FALSE(rasterize(scene, config).metadata().contains(aov::kMetaSubpixelBits));
+}
+
 TEST(SubpixelBits, OutOfRangeIsRefused) {
     const scenes::Scene scene = scenes::parseScene(kScene, "subpixel.json");
     RasterConfig config;
