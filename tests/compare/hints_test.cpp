@@ -3,9 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
 #include <string>
+#include <vector>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <gtest/gtest.h>
 
 #include "compare/compare.h"
@@ -241,6 +245,107 @@ TEST(Hints, NoHintOnScatteredSpeckle) {
     const CompareResult r = compare(ref, test, {});
     ASSERT_GT(r.metrics.pixelsOverFail, 0u);
     EXPECT_TRUE(r.hints.empty()) << firstHint(r);
+}
+
+/// The images of the tests above, one per set-up mistake, and correct images: the matrix of
+/// which hint fires on which. Each mistake's hint must come first on its own image and appear
+/// on no other; a correct image gets no hint. The matrix is printed (ctest -V -R HintMatrix).
+TEST(Hints, HintMatrixEachFiresOnItsMistakeOnly) {
+    struct Case {
+        const char* name;
+        Image ref, test;
+        const char* phrase;  // what its hint says; nullptr for a correct image
+    };
+    const auto linearStoredAsSrgb = [] {
+        Image t = reference();
+        for (std::size_t c = 0; c < 3; ++c)
+            for (float& v : t.channel(c)) v = srgbToLinear(v);
+        return t;
+    };
+    const auto encodedTwice = [] {
+        Image t = reference();
+        for (std::size_t c = 0; c < 3; ++c)
+            for (float& v : t.channel(c)) v = linearToSrgb(v);
+        return t;
+    };
+    const auto halfPixel = [](bool offset) {
+        std::mt19937 random(5);
+        std::uniform_real_distribution<float> unit(0.05f, 0.95f);
+        Image ref(kW, kH);
+        for (std::size_t c = 0; c < 3; ++c)
+            for (float& v : ref.channel(c)) v = unit(random);
+        if (!offset) return ref;
+        Image test = ref;
+        for (int y = 0; y < kH; ++y)
+            for (int x = 0; x < kW; ++x)
+                for (std::size_t c = 0; c < 3; ++c) {
+                    const int x1 = std::min(x + 1, kW - 1), y1 = std::min(y + 1, kH - 1);
+                    test.at(c, x, y) = 0.25f * (ref.at(c, x, y) + ref.at(c, x1, y) +
+                                                ref.at(c, x, y1) + ref.at(c, x1, y1));
+                }
+        return test;
+    };
+    const double aspect = double(kW) / kH;
+    std::vector<Case> cases;
+    cases.push_back({"vertical flip", reference(), render([](double u, double v) {
+                         return std::pair{u, kH - v};
+                     }),
+                     "flipped vertically"});
+    cases.push_back({"horizontal flip", reference(), render([](double u, double v) {
+                         return std::pair{kW - u, v};
+                     }),
+                     "flipped horizontally"});
+    cases.push_back(
+        {"sRGB not encoded", reference(), linearStoredAsSrgb(), "encoded to sRGB once more"});
+    cases.push_back(
+        {"sRGB encoded twice", reference(), encodedTwice(), "decoded from sRGB once more"});
+    cases.push_back({"textures not decoded", litTexture(false), litTexture(true),
+                     "textures' texels decoded from sRGB"});
+    cases.push_back(
+        {"half-pixel offset", halfPixel(false), halfPixel(true), "half a pixel (+0.5, +0.5)"});
+    cases.push_back({"horizontal fov", reference(), render([aspect](double u, double v) {
+                         return std::pair{kW / 2.0 + (u - kW / 2.0) / aspect,
+                                          kH / 2.0 + (v - kH / 2.0) / aspect};
+                     }),
+                     "the vertical field of view used as the horizontal one"});
+    cases.push_back({"wrong aspect", reference(), render([](double u, double v) {
+                         return std::pair{kW / 2.0 + (u - kW / 2.0) * 0.75, v};
+                     }),
+                     "stretched 1.33× horizontally"});
+    cases.push_back(
+        {"premultiplied alpha", shadowFrame(0.5), shadowFrame(0.25), "alpha multiplied in twice"});
+    cases.push_back({"correct pattern", reference(), reference(), nullptr});
+    cases.push_back({"correct texture", litTexture(false), litTexture(false), nullptr});
+    cases.push_back({"correct noise", halfPixel(false), halfPixel(false), nullptr});
+    cases.push_back({"correct shadow", shadowFrame(0.5), shadowFrame(0.5), nullptr});
+
+    // Columns: the hint of mistake n (its row's number).
+    std::string table = fmt::format("{:<26}", "image \\ hint of");
+    int column = 0;
+    for (const Case& h : cases)
+        if (h.phrase) table += fmt::format("{:>3}", ++column);
+    table += "\n";
+    int row = 0;
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const CompareResult r = compare(c.ref, c.test, {});
+        table += fmt::format("{:<26}", c.phrase ? fmt::format("{} {}", ++row, c.name) : c.name);
+        for (const Case& h : cases) {
+            if (!h.phrase) continue;
+            bool fires = false;
+            for (const std::string& hint : r.hints)
+                fires = fires || hint.find(h.phrase) != std::string::npos;
+            table += fires ? "  X" : "  .";
+            EXPECT_EQ(fires, &h == &c)
+                << h.name << ": " << fmt::format("{}", fmt::join(r.hints, " | "));
+        }
+        table += "\n";
+        if (c.phrase)
+            EXPECT_NE(firstHint(r).find(c.phrase), std::string::npos) << firstHint(r);
+        else
+            EXPECT_TRUE(r.hints.empty()) << firstHint(r);
+    }
+    std::cout << table;
 }
 
 TEST(Perceptual, YeesMetricIsReportedButNeverDecides) {
