@@ -55,6 +55,11 @@ constexpr double kMirrorLayers = 2.0;
 /// again needs of the same kind: one more than scattered speckle has failing around it
 /// (kScatteredFailures), and what the corner pixel of the smallest area, 2 × 2, has.
 constexpr int kCoherentNeighbours = kScatteredFailures + 1;
+/// Colour alone reads a darker reflected shadow as blended again only while the reflection is
+/// otherwise right: when more than 1 / kWrongReflection of the reflected receivers' lit pixels
+/// fail too, the whole reflection is wrong (no depth reset, no cull flip) and darker shadow
+/// pixels are part of that.
+constexpr std::size_t kWrongReflection = 2;
 /// k above this is counted in the histogram's last bin.
 constexpr int kMaxLayers = 64;
 
@@ -116,6 +121,14 @@ public:
             m_alphaValid = true;
             m_logKeep = std::log(1.0 - *in.shadowAlpha);
         }
+        // The reflected receivers' lit pixels: how many there are and how many fail.
+        std::size_t lit = 0, litFailing = 0;
+        for (std::size_t i = 0; i < pixels; ++i)
+            if (m_ref.mirror[i] != 0.0f && m_ref.receiver[i] != 0.0f && m_ref.shadow[i] == 0.0f) {
+                ++lit;
+                litFailing += (m_in.state[i] & kFailing) != 0;
+            }
+        m_reflectionRight = litFailing * kWrongReflection <= lit;
     }
 
     const AovPlanes& test() const { return m_test; }
@@ -459,7 +472,7 @@ private:
     /// through a rasterizer of coarse precision) is not double_blend.
     ShadowDecision reflectedShadowBlendedAgain(std::size_t i) const {
         ShadowDecision d;
-        if (blendedAgainInMirror(i)) {
+        if (m_reflectionRight && blendedAgainInMirror(i)) {
             const int x = int(i % std::size_t(m_width)), y = int(i / std::size_t(m_width));
             int alike = 0;
             for (int qy = std::max(0, y - 1); qy <= std::min(m_height - 1, y + 1); ++qy)
@@ -576,6 +589,8 @@ private:
     AovPlanes m_ref, m_test;
     std::vector<VirtualImage> m_virtuals;
     bool m_mirrorsInView = false;
+    /// Whether at most 1 / kWrongReflection of the reflected receivers' lit pixels fail.
+    bool m_reflectionRight = true;
     bool m_alphaValid = false;
     double m_logKeep = 0.0;  ///< ln(1 − alpha) < 0
 };

@@ -513,6 +513,18 @@ TEST(Diagnosis, InsideAMirrorALoneDilutedDarkerPixelOfAScreenshotIsNotDoubleBlen
         << counts(r);
 }
 
+TEST(Diagnosis, InsideAWhollyWrongReflectionADarkerShadowIsNoDoubleBlend) {
+    // The whole reflected receiver darker (0.3 of its lit colour, as a mirror that shows its
+    // own surface instead of the reflection): its lit pixels fail, so the shadow's pixels,
+    // darker within (1 − alpha)² too, are part of the wrong reflection.
+    const Frame f;
+    Image test = f.test(false);
+    fillColour(test, Frame::kMirrorBottom, scaled(Frame::kMirrorLit, 0.3f));
+    const CompareResult r = compare(f.ref, test, {});
+    EXPECT_TRUE(onlyClass(r, ArtifactClass::ReflectionMismatch, Frame::kMirrorBottom.area()))
+        << counts(r);
+}
+
 TEST(Diagnosis, InsideAMirrorAnotherObjectIsReflectionMismatch) {
     const Frame f;
     Image test = f.test(true);
