@@ -280,9 +280,9 @@ std::vector<std::string> reportLines(const CompareOptions& o, const compare::Com
     if (r.perceptual) {
         const compare::PerceptualResult& p = *r.perceptual;
         if (p.nonfinitePixels == r.metrics.pixels)
-            lines.push_back(fmt::format(
-                "  perceptual (Yee, advisory): not comparable, all {} are NaN or Inf",
-                pixelCount(p.nonfinitePixels)));
+            lines.push_back(
+                fmt::format("  perceptual (Yee, advisory): not comparable, all {} are NaN or Inf",
+                            pixelCount(p.nonfinitePixels)));
         else
             lines.push_back(fmt::format(
                 "  perceptual (Yee, advisory): {} {}{}, worst at ({}, {})",

@@ -309,19 +309,31 @@ private:
     bool thinFeature(int x, int y) const {
         const std::size_t p = index(x, y);
         const simd::vfloat4 tst = encodedTest(p);
+        bool surface = false, found = false;
+        const bool scattered = visitScatteredNeighbours(x, y, [&](std::size_t q) {
+            surface = surface || surfaceChanges(p, q);
+            found = found || agree(tst, encodedRef(q), p, q, false);
+        });
+        return scattered && surface && found;
+    }
+
+    /// Calls `visit(q)` for every pixel q but (x, y) itself within the edge radius, and returns
+    /// whether at most kScatteredFailures of them fail (it stops at the first one over): the
+    /// neighbourhood of an edge, where a broken technique would fail an area.
+    template <class Visit>
+    bool visitScatteredNeighbours(int x, int y, Visit&& visit) const {
+        const std::size_t p = index(x, y);
         const int x0 = std::max(0, x - m_radius), x1 = std::min(m_width - 1, x + m_radius);
         const int y0 = std::max(0, y - m_radius), y1 = std::min(m_height - 1, y + m_radius);
-        bool surface = false, found = false;
         int failing = 0;
         for (int qy = y0; qy <= y1; ++qy)
             for (int qx = x0; qx <= x1; ++qx) {
                 const std::size_t q = index(qx, qy);
                 if (q == p) continue;
                 if ((m_in.state[q] & kFailing) && ++failing > kScatteredFailures) return false;
-                surface = surface || surfaceChanges(p, q);
-                found = found || agree(tst, encodedRef(q), p, q, false);
+                visit(q);
             }
-        return surface && found;
+        return true;
     }
 
     /// A shadow's outline a pixel off, told by the test's own `shadow`: it says the pixel is
@@ -341,22 +353,14 @@ private:
         const float lumTest = luminance(m_in.testColour.load(p));
         if (testShadowed ? !(lumTest < lumRef) : !(lumTest > lumRef)) return false;
         const float shownId = m_test.objectId ? m_test.objectId[p] : m_ref.objectId[p];
-        const int x0 = std::max(0, x - m_radius), x1 = std::min(m_width - 1, x + m_radius);
-        const int y0 = std::max(0, y - m_radius), y1 = std::min(m_height - 1, y + m_radius);
         bool found = false;
-        int failing = 0;
-        for (int qy = y0; qy <= y1; ++qy)
-            for (int qx = x0; qx <= x1; ++qx) {
-                const std::size_t q = index(qx, qy);
-                if (q == p) continue;
-                if ((m_in.state[q] & kFailing) && ++failing > kScatteredFailures) return false;
-                found =
-                    found ||
+        const bool scattered = visitScatteredNeighbours(x, y, [&](std::size_t q) {
+            found = found ||
                     ((m_ref.shadow[q] != 0.0f) == testShadowed &&
                      m_ref.objectId[q] == m_ref.objectId[p] && m_ref.objectId[q] == shownId &&
                      m_ref.mirror[q] == m_ref.mirror[p] && m_ref.receiver[q] == m_ref.receiver[p]);
-            }
-        return found;
+        });
+        return scattered && found;
     }
 
     /// Whether the test at i shows one of the reference's virtual images: that image differs

@@ -49,7 +49,7 @@ add_library(stencilref_validate
     detail/job_pool.cpp
     detail/judge.cpp
     detail/machine.cpp
-    suite.cpp
+    validate.cpp
 )
 add_library(stencilref::validate ALIAS stencilref_validate)
 target_link_libraries(stencilref_validate

@@ -95,8 +95,9 @@ void checkReplaceable(const fs::path& target, const std::string& name) {
     const std::optional<std::set<std::string>> written = manifestOf(target, name);
     if (!written)
         throw Error(name, fmt::format("holds files but is not a report stencilref wrote (it has no "
-                                      "{}): a run replaces the folder whole, so it must be new, "
-                                      "empty or a report",
+                                      "{}, which older versions did not write either): a run "
+                                      "replaces the folder whole, so remove it or choose a new "
+                                      "or empty --out",
                                       kReportManifest));
     for (const std::string& entry : entriesBelow(target))
         if (!written->contains(entry))

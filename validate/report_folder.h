@@ -17,7 +17,7 @@
 namespace stencilref::validate {
 
 /// The file in a report folder that lists every entry its run wrote (JSON: `entries`).
-inline constexpr const char* kReportManifest = ".stencilref-report";
+inline constexpr const char* kReportManifest = ".report-manifest.json";
 
 class ReportFolder {
 public:

@@ -172,7 +172,9 @@ TEST(Files, OnlyTheChannelsTheComparisonUsesAreRead) {
                   (std::vector<std::string>{"R", "G", "B", "A", aov::kZ, "asked"}));
         EXPECT_EQ(c.result.status, Status::Pass);
         ASSERT_EQ(c.result.channels.size(), 1u);
-        if (keep) EXPECT_EQ(c.referenceImage->channelNames(), c.reference.channels);
+        if (keep) {
+            EXPECT_EQ(c.referenceImage->channelNames(), c.reference.channels);
+        }
     }
 }
 

@@ -355,7 +355,8 @@ def family_names():
     report(fam, "row-folders-unique", "" if len(folders) == len(rows) == len(HOSTILE_STEMS) + 1
            else "%d rows, %d folders" % (len(rows), len(folders)))
     tops = sorted(os.listdir(rep))
-    expected_tops = {"index.html", "report.json", "junit.xml", "summary.md"} | folders
+    expected_tops = {"index.html", "report.json", "junit.xml", "summary.md",
+                     ".report-manifest.json"} | folders
     report(fam, "report-holds-only-its-files", "" if set(tops) == expected_tops
            else "unexpected entries %s" % sorted(set(tops) - expected_tops))
     # Each row's commands parse as sh words naming the scene's relative path.
@@ -443,7 +444,7 @@ def family_collisions():
     case(fam, "out-is-a-link-to-the-scene-folder", ["validate", "t/t.json", "--out", "tlink"],
          d, 2)
     case(fam, "scene-given-twice", ["validate", "s.json", "./s.json", "s.json", "--out", "r4"],
-         d, 0, outputs=["r4"], check=lambda r: [] if b"1 rows" in r.out else [r.out.decode()])
+         d, 0, outputs=["r4"], check=lambda r: [] if b"1 row:" in r.out else [r.out.decode()])
     # Goldens: two scenes of one name sharing --goldens must not share a golden.
     case(fam, "update-goldens-same-name-shared-dir",
          ["validate", "a/scene.json", "b/scene.json", "--goldens", "g", "--update-goldens",
