@@ -33,7 +33,8 @@ std::string variantFlags(const std::string& variant) {
     return flags;
 }
 
-/// The thresholds of `config` as compare's flags, where they differ from the defaults, each
+/// The thresholds of `config` as compare's flags, where they differ from the defaults (and the
+/// sub-pixel precision, where one was set), each
 /// exactly (formatNumber): the command must reproduce the comparison, not a rounded one.
 std::string thresholdFlags(const compare::CompareConfig& config) {
     const compare::CompareConfig defaults;
@@ -47,6 +48,7 @@ std::string thresholdFlags(const compare::CompareConfig& config) {
         flags += fmt::format(" --edge-radius {}", config.edgeRadius);
     if (config.edgeBudget != defaults.edgeBudget)
         flags += " --edge-budget " + formatNumber(config.edgeBudget);
+    if (config.subpixelBits) flags += fmt::format(" --subpixel-bits {}", *config.subpixelBits);
     return flags;
 }
 

@@ -393,6 +393,12 @@ struct FileComparison {
 /// other channel (a file's other channels cost neither time to convert nor memory).
 bool readsChannel(const std::string& name, const CompareConfig& config);
 
+/// `path` read whole, with only the channels a comparison with `config` reads (readsChannel), as
+/// compareFiles reads a file it holds whole; `role` names the file in errors ("the image under
+/// test"). Throws stencilref::Error.
+Image readForComparison(const std::filesystem::path& path, const CompareConfig& config, int maxSide,
+                        const char* role);
+
 /// Reads and compares two image files (EXR or PNG, as readImage reads them), the one way every
 /// caller compares files. Without the diagnosis (the reference lacks the AOVs), the perceptual
 /// metric or kept images, no pixel is needed twice: the pair is compared in bands as it is read

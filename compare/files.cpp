@@ -73,6 +73,13 @@ bool readsChannel(const std::string& name, const CompareConfig& config) {
                        [&](const ChannelTolerance& ch) { return ch.name == name; });
 }
 
+Image readForComparison(const std::filesystem::path& path, const CompareConfig& config, int maxSide,
+                        const char* role) {
+    ImageReader reader(path, maxSide, role);
+    reader.keepChannels([&](const std::string& name) { return readsChannel(name, config); });
+    return readWhole(reader);
+}
+
 FileComparison compareFiles(const std::filesystem::path& reference,
                             const std::filesystem::path& test, const CompareConfig& config,
                             const FileReadOptions& options) {

@@ -44,7 +44,8 @@ struct TestImageStep {
 struct CompareStep {
     std::string reference;
     std::string test;
-    /// The thresholds (fail, warn, failPercent, edgeRadius, edgeBudget); the rest is unused.
+    /// The thresholds (fail, warn, failPercent, edgeRadius, edgeBudget) and subpixelBits; the
+    /// rest is unused.
     compare::CompareConfig config;
     std::string diffMap;
     double diffScale = 10.0;

@@ -207,7 +207,7 @@ private:
             row.images.referenceExr = refExr;
             std::vector<ReproduceStep> steps = traceSteps;
             try {
-                std::optional<Image> test = testImage(v.variant, row, steps);
+                std::optional<Image> test = testImage(v.variant, set, row, steps);
                 if (test)
                     compareRow(row, steps, reference, *test, set, v, s);
                 else if (row.status != RowStatus::Skip)
@@ -226,7 +226,7 @@ private:
 
     /// The image to judge: the rasterizer's, or the user's from testDir (nullopt: the user
     /// gave none for this variant, which is then left out; the stencil image is required).
-    std::optional<Image> testImage(const std::string& variant, Row& row,
+    std::optional<Image> testImage(const std::string& variant, const ExpectationSet& set, Row& row,
                                    std::vector<ReproduceStep>& steps) {
         if (m_ctx.options.testDir.empty()) {
             raster::RasterConfig config;
@@ -261,7 +261,10 @@ private:
                                      std::uint64_t(std::max(header.channels, 4)) * sizeof(float),
                                      m_ctx.options.memoryLimit,
                                      "the image under test " + file.string());
-            return readImage(file, std::numeric_limits<int>::max(), "the image under test");
+            // Only the channels the comparison reads, as compare reads a file.
+            return compare::readForComparison(file, compareConfig(m_ctx, set.thresholds),
+                                              std::numeric_limits<int>::max(),
+                                              "the image under test");
         }
         if (variant != raster::kStencilVariant) return std::nullopt;
         const Error missing(

@@ -23,6 +23,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/aov.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "tests/support/run_cli.h"
@@ -764,6 +765,30 @@ TEST(TestImages, UnusedFilesAreNamedMissingScenesCanBeSkippedAndRowsNameTheirFil
     r = runCli("merge " + shellWord(out.string()) + " -q --out " +
                shellWord((root / "merged").string()));
     EXPECT_EQ(r.status, 0) << r.out;
+}
+
+// An image under test is read as compare reads a file: only the channels the comparison uses,
+// so that a file of many extra channels costs what its compared ones cost. The report's copy of
+// it shows what was read.
+TEST(TestImages, OnlyTheChannelsTheComparisonUsesAreRead) {
+    const fs::path root = scratch("test-channels");
+    const fs::path scenes = root / "scenes", images = root / "images", out = root / "out";
+    writeText(scenes / "s.json", tinyScene());
+    fs::create_directories(images);
+    ASSERT_EQ(runCli("raster " + shellWord((scenes / "s.json").string()) + " -o " +
+                     shellWord((images / "s.exr").string()))
+                  .status,
+              0);
+    Image image = readImage(images / "s.exr");
+    for (int k = 0; k < 3; ++k) image.addChannel("extra" + std::to_string(k));
+    writeImage(image, images / "s.exr");
+    const auto r = runCli("validate " + shellWord(scenes.string()) + " -q --test " +
+                          shellWord(images.string()) + " --out " + shellWord(out.string()));
+    EXPECT_EQ(r.status, 0) << r.out;
+    const std::vector<std::string> copied =
+        readImage(out / "s" / "0" / "test.stencil.exr").channelNames();
+    EXPECT_EQ(std::count(copied.begin(), copied.end(), "extra0"), 0);
+    EXPECT_EQ(std::count(copied.begin(), copied.end(), aov::kShadow), 1);
 }
 
 // --- Also: --quiet everywhere ------------------------------------------------------------

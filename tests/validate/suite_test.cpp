@@ -193,6 +193,17 @@ TEST(Validate, AUsersImagesAreJudgedAndAMissingOneIsAnError) {
     const auto report = readJson(out / "report.json");
     ASSERT_EQ(report["rows"].size(), 2u);
     EXPECT_TRUE(report["settings"]["testMode"].get<bool>());
+    // A sub-pixel precision given to validate is in every row's compare command, so that the
+    // command reproduces the row's comparison.
+    r = runCli("validate '" + dir.string() + "' -q --subpixel-bits 6 --test '" + images.string() +
+               "' --out '" + out.string() + "'");
+    EXPECT_EQ(r.status, 0) << r.out;
+    for (const auto& row : readJson(out / "report.json")["rows"]) {
+        const auto& commands = row["commands"];
+        ASSERT_FALSE(commands.empty());
+        EXPECT_NE(commands.back().get<std::string>().find(" --subpixel-bits 6"), std::string::npos)
+            << commands.back();
+    }
 }
 
 std::string readBytes(const fs::path& path) {
