@@ -44,7 +44,7 @@ function(stencilref_public_headers target folder)
     target_sources(${target} PUBLIC FILE_SET HEADERS BASE_DIRS "${PROJECT_SOURCE_DIR}" FILES ${ARGN})
 endfunction()
 stencilref_public_headers(stencilref_core core
-    aov.h atomic_file.h error.h image.h suggest.h threads.h)
+    aov.h atomic_file.h deadline.h error.h image.h suggest.h threads.h)
 stencilref_public_headers(stencilref_scenes scenes
     limits.h matrices.h meshes.h scenes.h shading.h texture.h)
 stencilref_public_headers(stencilref_raytrace raytrace raytrace.h bench.h)
