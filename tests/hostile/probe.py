@@ -43,6 +43,9 @@ ONLY = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else ""
 ROOT = tempfile.mkdtemp(prefix="stencilref-probe-")
 BIN = os.path.dirname(CLI)
 START = time.monotonic()
+# AddressSanitizer reserves terabytes of address space for its shadow memory, so a build with it
+# cannot run under an address-space limit; the cases keep their other limits.
+SANITIZED = b"libasan" in subprocess.run(["ldd", CLI], capture_output=True).stdout
 
 results = {"ok": 0, "fail": 0, "skip": 0}
 families = {}
@@ -187,7 +190,8 @@ def run(argv, cwd, timeout=30, env=None, stdout=None, limits=None):
     def pre():
         os.setsid()
         for what, value in (limits or {}).items():
-            resource.setrlimit(what, (value, value))
+            if not (SANITIZED and what == resource.RLIMIT_AS):
+                resource.setrlimit(what, (value, value))
 
     t0 = time.monotonic()
     p = subprocess.Popen([CLI] + argv, cwd=cwd, env=full_env, preexec_fn=pre,
@@ -609,18 +613,21 @@ def family_interrupts():
     fam = "all-or-nothing"
     d = fresh(fam)
     write(os.path.join(d, "s.json"), scene_text())
-    write(os.path.join(d, "slow.json"), scene_text(320, 240))
+    # Slow enough on any machine (about 300 M rays) that the signal lands while it works.
+    write(os.path.join(d, "slow.json"), scene_text(1280, 960))
     run(["validate", "s.json", "--out", "r", "-q"], d)
     old = snapshot(os.path.join(d, "r"))
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         if ONLY and ONLY not in fam:
             break
-        p = subprocess.Popen([CLI, "validate", "slow.json", "--spp", "64", "--out", "r", "-q"],
+        p = subprocess.Popen([CLI, "validate", "slow.json", "--spp", "256", "--out", "r", "-q"],
                              cwd=d, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         time.sleep(0.8)
+        problems = []
+        if p.poll() is not None:
+            problems.append("the run ended before the signal: the case needs a slower scene")
         p.send_signal(sig)
         p.wait(timeout=20)
-        problems = []
         if snapshot(os.path.join(d, "r")) != old:
             problems.append("the old report changed")
         # The partial folder an interrupted run leaves is removed by the next run (docs/cli.md);

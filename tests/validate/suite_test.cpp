@@ -198,7 +198,8 @@ TEST(Validate, AUsersImagesAreJudgedAndAMissingOneIsAnError) {
     r = runCli("validate '" + dir.string() + "' -q --subpixel-bits 6 --test '" + images.string() +
                "' --out '" + out.string() + "'");
     EXPECT_EQ(r.status, 0) << r.out;
-    for (const auto& row : readJson(out / "report.json")["rows"]) {
+    const auto subpixelReport = readJson(out / "report.json");
+    for (const auto& row : subpixelReport["rows"]) {
         const auto& commands = row["commands"];
         ASSERT_FALSE(commands.empty());
         EXPECT_NE(commands.back().get<std::string>().find(" --subpixel-bits 6"), std::string::npos)
