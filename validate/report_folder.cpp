@@ -20,6 +20,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/json.h"
 
 namespace stencilref::validate {
 namespace fs = std::filesystem;
@@ -58,7 +59,8 @@ std::set<std::string> entriesBelow(const fs::path& folder) {
     return entries;
 }
 
-/// The entries the manifest of the report in `folder` lists; nullopt when it has none.
+/// The entries the manifest of the report in `folder` lists; nullopt when it has none. Read as
+/// every JSON file from outside is (parseJson: located errors, bounded depth).
 std::optional<std::set<std::string>> manifestOf(const fs::path& folder, const std::string& name) {
     const fs::path file = folder / kReportManifest;
     std::error_code ec;
@@ -67,18 +69,20 @@ std::optional<std::set<std::string>> manifestOf(const fs::path& folder, const st
     const std::uintmax_t size = fs::is_regular_file(status) ? fs::file_size(file, ec) : 0;
     if (!fs::is_regular_file(status) || ec || size > kMaxManifestBytes)
         throw Error(file.string(),
-                    "is not a stencilref report's manifest (a regular file of at "
-                    "most 256 MiB): the folder " +
-                        name + " is not replaced");
+                    fmt::format("is not a stencilref report's manifest (a regular file of at most "
+                                "{} MiB): the folder {} is not replaced",
+                                kMaxManifestBytes >> 20, name));
     std::ifstream in(file, std::ios::binary);
-    const nlohmann::json manifest = nlohmann::json::parse(in, nullptr, false);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const JsonDocument manifest = parseJson(text, file.string());
+    const auto list =
+        manifest.value.is_object() ? manifest.value.find("entries") : manifest.value.end();
+    if (list == manifest.value.end() || !list->is_array())
+        throw Error(
+            file.string(), "/entries",
+            "expected the list of the report's files; the folder " + name + " is not replaced");
     std::set<std::string> entries;
-    const auto list = manifest.is_object() ? manifest.find("entries") : manifest.end();
-    if (list == manifest.end() || !list->is_array())
-        throw Error(file.string(),
-                    "/entries: expected the list of the report's files; the folder " + name +
-                        " is not replaced");
-    for (const nlohmann::json& entry : *list)
+    for (const Json& entry : *list)
         if (entry.is_string()) entries.insert(entry.get<std::string>());
     return entries;
 }
