@@ -178,7 +178,10 @@ JsonExcerpt excerptJson(const JsonDocument& document, const std::string& file,
     JsonExcerpt excerpt;
     excerpt.file = file;
     if (!document.value.is_object()) return excerpt;
-    for (const auto& [key, value] : document.value.items()) {
+    for (const auto& item : document.value.items()) {
+        // Named, not bound: clang (the fuzz build) does not capture structured bindings.
+        const std::string& key = item.key();
+        const Json& value = item.value();
         if (std::find_if(keys.begin(), keys.end(), [&](const char* k) { return key == k; }) ==
             keys.end())
             continue;
