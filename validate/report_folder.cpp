@@ -89,8 +89,9 @@ std::optional<std::set<std::string>> manifestOf(const fs::path& folder, const st
 
 /// Throws unless `target` may be replaced whole: missing, an empty folder, or a folder whose
 /// every entry a stencilref report wrote (its manifest lists them). Anything else in it, a file
-/// of the user's, would be lost with the old report.
-void checkReplaceable(const fs::path& target, const std::string& name) {
+/// of the user's, would be lost with the old report. Without `walk`, only whether it has a
+/// manifest.
+void checkReplaceable(const fs::path& target, const std::string& name, bool walk = true) {
     std::error_code ec;
     const fs::file_status status = fs::symlink_status(target, ec);
     if (!fs::exists(status)) return;
@@ -103,6 +104,7 @@ void checkReplaceable(const fs::path& target, const std::string& name) {
                                       "replaces the folder whole, so remove it or choose a new "
                                       "or empty --out",
                                       kReportManifest));
+    if (!walk) return;
     for (const std::string& entry : entriesBelow(target))
         if (!written->contains(entry))
             throw Error(name, fmt::format("holds {}, which its report did not write: a run "
@@ -130,8 +132,9 @@ ReportFolder::ReportFolder(const fs::path& out) : m_out(out) {
     const std::string leaf = m_target.filename().string();
     if (leaf.empty() || leaf == "." || leaf == ".." || m_target == m_target.root_path())
         throw Error(name, "cannot be a report folder (it has no name of its own)");
-    // Checked before the lock too, so that a refused --out leaves no lock file beside it.
-    checkReplaceable(m_target, name);
+    // Before the lock, what no report could be (a file, a folder without a manifest), so that
+    // such an --out leaves no lock file beside it; the walk over the old report once, after.
+    checkReplaceable(m_target, name, false);
     std::error_code ec;
     fs::create_directories(parent, ec);
     if (ec) throw Error(parent.string(), "cannot make the folder: " + ec.message());
